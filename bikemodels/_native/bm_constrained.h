@@ -1,0 +1,69 @@
+/* Constrained multibody equations, solved numerically for any generated model.
+ *
+ *     M(q) u' = F(q, u, r) + A(q)^T lam,     A(q) u = 0,     h(q) = 0,     q' = u
+ *
+ * The first n_hol rows of A are dh/dq. Coordinate partitioning: the
+ * dependent coordinates (one per holonomic constraint) follow from h(q) = 0
+ * by Newton, the dependent speeds (one per constraint row) from A u = 0, and
+ * the accelerations and multipliers from the KKT system
+ *
+ *     [ M  A^T ] [  u'  ]   [      F      ]
+ *     [ A   0  ] [ -lam ] = [ -(dA/dt) u  ]
+ *
+ * Everything here is model independent; a model is a bm_model of function
+ * pointers into its generated C. */
+#ifndef BM_CONSTRAINED_H
+#define BM_CONSTRAINED_H
+
+typedef void (*bm_fn)(const double *q, const double *u, const double *r,
+                      const double *p, double *out);
+
+typedef struct {
+    int n;              /* coordinates = speeds (q' = u) */
+    int n_r, n_p;       /* inputs, parameters */
+    int n_hol;          /* holonomic constraints: the first rows of A */
+    int m;              /* all constraint rows */
+    const int *dep_q;   /* n_hol dependent coordinate indices */
+    const int *dep_u;   /* m dependent speed indices */
+    bm_fn eom;          /* out: M (n*n), F (n), (dA/dt) u (m) */
+    bm_fn constraints;  /* out: A (m*n) */
+    bm_fn holonomic;    /* out: h (n_hol), dh/dq (n_hol*n) */
+} bm_model;
+
+typedef struct {
+    const bm_model *model;
+    int n_iq, n_iu;     /* independent coordinates and speeds */
+    int *ind_q, *ind_u; /* their indices */
+    int *piv;
+    double *eom, *A, *kkt, *rhs, *hol, *sq;
+} bm_work;
+
+/* Error codes (negative returns). */
+#define BM_ERR_SINGULAR_HOLONOMIC -1   /* dh/dq_dep singular: no projection */
+#define BM_ERR_NO_CONVERGENCE -2       /* Newton did not reach the tolerance */
+#define BM_ERR_SINGULAR_CONSTRAINTS -3 /* A_dep singular: dependent speeds undefined */
+#define BM_ERR_SINGULAR_KKT -4         /* constrained mass matrix singular */
+#define BM_ERR_NOT_FINITE -5           /* NaN or inf in the state or the result */
+
+bm_work *bm_work_new(const bm_model *model);
+void bm_work_free(bm_work *w);
+
+/* Newton on h(q) = 0 for the dependent coordinates of q (in place).
+ * Returns the iterations used (>= 0) or an error code. */
+int bm_project(bm_work *w, double *q, const double *p, double tol, int maxit);
+
+/* Fill the dependent entries of u from its independent entries. */
+int bm_dependent_speeds(bm_work *w, const double *q, double *u, const double *p);
+
+/* Accelerations u' (n) and multipliers lam (m) for a consistent (q, u). */
+int bm_accelerations(bm_work *w, const double *q, const double *u, const double *r,
+                     const double *p, double *udot, double *lam);
+
+/* Reduced ODE y' = f(y): y = [q_independent, u_independent]. q_full holds a
+ * guess for the dependent coordinates on entry (warm start) and the full
+ * coordinates on exit; u_full, lam receive the full speeds and multipliers. */
+int bm_state_derivative(bm_work *w, const double *y, const double *r, const double *p,
+                        double *q_full, double *u_full, double *ydot, double *lam,
+                        double tol, int maxit);
+
+#endif

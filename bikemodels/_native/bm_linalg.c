@@ -1,0 +1,49 @@
+#include <math.h>
+#include "bm_linalg.h"
+
+int bm_lu_factor(double *a, int *piv, int n)
+{
+    double scale = 0.0;
+    for (int i = 0; i < n * n; i++) scale = fmax(scale, fabs(a[i]));
+    const double tiny = 1e-300 + 1e-14 * scale;
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        double best = fabs(a[k * n + k]);
+        for (int i = k + 1; i < n; i++) {
+            double v = fabs(a[i * n + k]);
+            if (v > best) { best = v; p = i; }
+        }
+        piv[k] = p;
+        if (!(best > tiny)) return k + 1;  /* also catches NaN */
+        if (p != k) {
+            for (int j = 0; j < n; j++) {
+                double t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t;
+            }
+        }
+        const double inv = 1.0 / a[k * n + k];
+        for (int i = k + 1; i < n; i++) {
+            double f = a[i * n + k] * inv;
+            a[i * n + k] = f;
+            if (f != 0.0)
+                for (int j = k + 1; j < n; j++) a[i * n + j] -= f * a[k * n + j];
+        }
+    }
+    return 0;
+}
+
+void bm_lu_solve(const double *lu, const int *piv, int n, double *b)
+{
+    /* Whole rows were swapped while factorising (LAPACK's convention), so
+     * all swaps apply to b before the unit-lower forward substitution. */
+    for (int k = 0; k < n; k++) {
+        int p = piv[k];
+        if (p != k) { double t = b[k]; b[k] = b[p]; b[p] = t; }
+    }
+    for (int k = 0; k < n; k++)
+        for (int i = k + 1; i < n; i++) b[i] -= lu[i * n + k] * b[k];
+    for (int i = n - 1; i >= 0; i--) {
+        double s = b[i];
+        for (int j = i + 1; j < n; j++) s -= lu[i * n + j] * b[j];
+        b[i] = s / lu[i * n + i];
+    }
+}

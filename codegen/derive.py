@@ -1,0 +1,152 @@
+"""Model-independent symbolic steps between a ModelSpec and the emitter.
+
+From the mechanics a model states (M, F, h, nonholonomic rows) this makes the
+terms the native machinery consumes: the constraint matrix A, the
+acceleration bias (dA/dt) u, and the first-order terms of every equation at
+the model's equilibrium (for exact linearisation; the reduction to the
+independent coordinates is numeric and generic, in bikemodels._native).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sm
+
+
+@dataclass
+class PlainSymbols:
+    """Plain symbols standing for the model's dynamic symbols q(t), u(t)."""
+
+    q: list
+    u: list
+    to_plain: dict  # dynamic symbol -> plain symbol
+
+
+def plain_symbols(spec) -> PlainSymbols:
+    q = [sm.Symbol(f"q_{qty.name}", real=True) for qty in spec.coordinates]
+    u = [sm.Symbol(f"u_{qty.name}", real=True) for qty in spec.coordinates]
+    mapping = {}
+    for dyn, plain in zip([qty.symbol for qty in spec.coordinates], q):
+        mapping[dyn] = plain
+    for dyn, plain in zip([qty.symbol for qty in spec.speeds], u):
+        mapping[dyn] = plain
+    return PlainSymbols(q, u, mapping)
+
+
+def _plain(expr, syms: PlainSymbols):
+    out = sm.sympify(expr).xreplace(syms.to_plain)
+    leftover = out.atoms(sm.Derivative)
+    if leftover:  # every q' must have been replaced by u
+        raise ValueError(f"coordinate derivatives left in an equation: {sorted(map(str, leftover))}")
+    return out
+
+
+@dataclass
+class ConstrainedTerms:
+    """The terms of M u' = F + A^T lam, A u = 0, h = 0 in plain symbols."""
+
+    syms: PlainSymbols
+    mass_matrix: sm.Matrix  # n x n
+    forcing: sm.Matrix  # n
+    constraint_matrix: sm.Matrix  # m x n (holonomic gradients first)
+    constraint_bias: sm.Matrix  # m: (dA/dt) u
+    holonomic: sm.Matrix  # n_hol
+    energy: sm.Expr
+
+
+def constrained_terms(spec) -> ConstrainedTerms:
+    syms = plain_symbols(spec)
+    q, u = syms.q, syms.u
+    M = sm.Matrix(spec.mass_matrix).applyfunc(lambda e: _plain(e, syms))
+    F = sm.Matrix(spec.forcing).applyfunc(lambda e: _plain(e, syms))
+    h = sm.Matrix([_plain(e, syms) for e in spec.holonomic])
+    nonhol = sm.Matrix([_plain(e, syms) for e in spec.nonholonomic])
+    A = sm.Matrix.vstack(h.jacobian(q), nonhol.jacobian(u))
+    if any(e.has(*u) for e in A):
+        raise ValueError(f"{spec.name}: a nonholonomic constraint is not linear in the speeds")
+    # (dA/dt) u with q' = u: the acceleration-level bias of A u = 0.
+    Au = A * sm.Matrix(u)
+    bias = Au.jacobian(q) * sm.Matrix(u)
+    energy = _plain(spec.energy, syms)
+    return ConstrainedTerms(syms, M, F, A, bias, h, energy)
+
+
+def _first_order_at(exprs, variables, point):
+    """Values and first derivatives of ``exprs`` at ``point`` (a dict).
+
+    sin(x) -> x and cos(x) -> 1 for the perturbed variables first: that keeps
+    value and first derivatives at x = 0 exact and makes the trees far
+    smaller before differentiation. Only valid at x = 0, which is checked.
+    """
+    for var in variables:
+        if point.get(var, None) != 0:
+            raise ValueError(f"linearisation point must have {var} = 0")
+    small = {}
+    for var in variables:
+        small[sm.sin(var)] = var
+        small[sm.cos(var)] = sm.Integer(1)
+    reduced = [sm.sympify(e).xreplace(small) for e in exprs]
+    values = [e.xreplace(point) for e in reduced]
+    derivs = [[sm.diff(e, var).xreplace(point) for var in variables] for e in reduced]
+    return values, derivs
+
+
+@dataclass
+class LinearTerms:
+    """First-order terms at the equilibrium, as expressions in p and speed."""
+
+    speed: sm.Symbol
+    q0: list
+    u0: list
+    mass_matrix: sm.Matrix  # M(q0)
+    forcing: sm.Matrix  # F(q0, u0)
+    forcing_dq: sm.Matrix  # dF/dq (n x n, zero columns for ignorable q)
+    forcing_du: sm.Matrix  # dF/du (n x n)
+    forcing_dr: sm.Matrix  # dF/dr (n x n_r)
+    constraint_matrix: sm.Matrix  # A(q0)
+    constraint_dq: list  # per coordinate j: dA/dq_j (m x n)
+
+
+def linear_terms(spec, terms: ConstrainedTerms) -> LinearTerms:
+    eq = spec.equilibrium
+    q, u = terms.syms.q, terms.syms.u
+    r = [qty.symbol for qty in spec.inputs]
+    n = len(q)
+    pert = [q[j] for j in eq.perturbed]
+    ignorable = [q[j] for j in range(n) if j not in eq.perturbed]
+    for name, mat in (("mass matrix", terms.mass_matrix), ("forcing", terms.forcing),
+                      ("constraint matrix", terms.constraint_matrix)):
+        if any(e.has(*ignorable) for e in mat):
+            raise ValueError(f"{spec.name}: the {name} depends on a coordinate declared ignorable")
+
+    point = {qi: v for qi, v in zip(q, eq.q0)}
+    point.update({ui: v for ui, v in zip(u, eq.u0)})
+    point.update({ri: sm.Integer(0) for ri in r})
+    qpoint = {qi: v for qi, v in zip(q, eq.q0)}
+
+    M0 = terms.mass_matrix.xreplace(qpoint)
+    # Forcing: value and derivatives in q (first-order trick) and in u, r (exact).
+    F = list(terms.forcing)
+    F0, dF_dq_pert = _first_order_at(F, pert, point)
+    small = {}
+    for var in pert:
+        small[sm.sin(var)] = var
+        small[sm.cos(var)] = sm.Integer(1)
+    F_at_q0 = [e.xreplace(small).xreplace(qpoint) for e in F]
+    dF_du = sm.Matrix([[sm.diff(e, ui).xreplace(point) for ui in u] for e in F_at_q0])
+    dF_dr = sm.Matrix([[sm.diff(e, ri).xreplace(point) for ri in r] for e in F_at_q0])
+    dF_dq = sm.zeros(n, n)
+    for i in range(n):
+        for k, j in enumerate(eq.perturbed):
+            dF_dq[i, j] = dF_dq_pert[i][k]
+
+    A = terms.constraint_matrix
+    A_vals, A_derivs = _first_order_at(list(A), pert, point)
+    m = A.shape[0]
+    A0 = sm.Matrix(m, n, A_vals)
+    dA = [sm.zeros(m, n) for _ in range(n)]
+    for idx in range(m * n):
+        for k, j in enumerate(eq.perturbed):
+            dA[j][idx // n, idx % n] = A_derivs[idx][k]
+    return LinearTerms(eq.speed, list(eq.q0), list(eq.u0), M0, sm.Matrix(F0),
+                       dF_dq, dF_du, dF_dr, A0, dA)

@@ -1,0 +1,52 @@
+"""Cython shim: binds one model's generated C to the shared native machinery.
+
+The shim only fills a descriptor of function pointers; all solver code is
+in bikemodels/_native (bm_constrained.c, bm_model.pxi) and serves every model.
+"""
+from __future__ import annotations
+
+from .emit_c import SIGNATURE_ARGS, function_name
+
+# Which generated program fills which slot of the solver's descriptor.
+DESCRIPTOR_SLOTS = {"eom": "eom", "constraints": "constraints", "holonomic": "holonomic"}
+
+
+def shim_source(model, banner, programs):
+    upper = model.upper()
+    banner_py = "\n".join("# " + line.strip(" /*").rstrip() if line.strip() else "#"
+                          for line in banner.splitlines())
+    args = ", ".join(f"const double *{a}" for a in SIGNATURE_ARGS)
+    out = [banner_py, f'"""Native {model} model (generated shim; do not edit)."""', "",
+           'include "bm_decls.pxi"', "",
+           f'cdef extern from "{model}.h" nogil:']
+    for program in programs:
+        out.append(f"    void {function_name(model, program)}({args}, double *out)")
+    out += [f"    const char {model}_manifest_json[]",
+            f"    enum: {upper}_N_Q, {upper}_N_R, {upper}_N_P, {upper}_N_HOL, {upper}_N_CONSTRAINTS",
+            f"    const int {upper}_DEPENDENT_COORDINATES[]",
+            f"    const int {upper}_DEPENDENT_SPEEDS[]", "",
+            "cdef bm_model _MODEL",
+            f"_MODEL.n = {upper}_N_Q",
+            f"_MODEL.n_r = {upper}_N_R",
+            f"_MODEL.n_p = {upper}_N_P",
+            f"_MODEL.n_hol = {upper}_N_HOL",
+            f"_MODEL.m = {upper}_N_CONSTRAINTS",
+            f"_MODEL.dep_q = {upper}_DEPENDENT_COORDINATES",
+            f"_MODEL.dep_u = {upper}_DEPENDENT_SPEEDS"]
+    names = [p.name for p in programs]
+    for slot, prog in DESCRIPTOR_SLOTS.items():
+        if prog not in names:
+            raise ValueError(f"{model}: the solver needs a generated '{prog}' function")
+        out.append(f"_MODEL.{slot} = {model}_{prog}")
+    out += ["", f"cdef bm_fn _TABLE[{len(programs)}]"]
+    for k, program in enumerate(programs):
+        out.append(f"_TABLE[{k}] = {function_name(model, program)}")
+    out += ["", "",
+            f"cdef void _call(int index, {args}, double *out) noexcept nogil:",
+            "    _TABLE[index](q, u, r, p, out)", "",
+            "",
+            f'_MANIFEST_JSON = {model}_manifest_json.decode("utf-8")',
+            "_FUNCTIONS = {" + ", ".join(f'"{p.name}": ({k}, {p.size})'
+                                         for k, p in enumerate(programs)) + "}", "",
+            'include "bm_model.pxi"', ""]
+    return "\n".join(out)

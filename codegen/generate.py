@@ -1,0 +1,199 @@
+"""Turn every model in codegen/ into generated/: C99, CasADi, Cython shim, manifest.
+
+Run as ``python -m codegen`` (``make generate``). The output is deterministic:
+the same sources and pinned tool versions give byte-identical files. All
+files are written to a scratch directory first and moved into place only
+when every model generated, so a failure leaves generated/ untouched.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import sympy as sm
+
+from . import derive, emit_c, emit_casadi, emit_cython
+from .program import Argument, Block, build_program
+
+CODEGEN_DIR = Path(__file__).resolve().parent
+MODELS = ["whipple_toroidal"]
+
+
+def source_hash() -> str:
+    """Hash of everything that shapes the output: codegen sources and tool versions."""
+    digest = hashlib.sha256()
+    for path in sorted(CODEGEN_DIR.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    digest.update(f"sympy=={sm.__version__}".encode())
+    digest.update(f"casadi=={_casadi_version()}".encode())
+    return digest.hexdigest()
+
+
+def _casadi_version():
+    try:
+        import casadi
+    except ImportError:
+        return "absent"
+    return casadi.__version__
+
+
+def _slot_docs(quantities):
+    return [f"{q.name} [{q.unit}]: {q.meaning}" for q in quantities]
+
+
+def _matrix_block(name, matrix, doc, unit=""):
+    matrix = sm.Matrix(matrix)
+    return Block(name, matrix.shape, list(matrix), doc, unit)
+
+
+def build_programs(spec):
+    """The straight-line programs of one model, in emission order."""
+    terms = derive.constrained_terms(spec)
+    syms = terms.syms
+    p = [q.symbol for q in spec.parameters]
+    r = [q.symbol for q in spec.inputs]
+    arg_q = Argument("q", syms.q, _slot_docs(spec.coordinates))
+    arg_u = Argument("u", syms.u, _slot_docs(spec.speeds))
+    arg_r = Argument("r", r, _slot_docs(spec.inputs))
+    arg_p = Argument("p", p, _slot_docs(spec.parameters))
+    n, m = len(syms.q), terms.constraint_matrix.shape[0]
+
+    programs = [
+        build_program("eom", "Terms of M(q) u' = F(q, u, r) + A(q)^T lam and A u' + (dA/dt) u = 0.",
+                      [arg_q, arg_u, arg_r, arg_p], [
+                          _matrix_block("mass_matrix", terms.mass_matrix, "M(q)"),
+                          _matrix_block("forcing", terms.forcing, "F(q, u, r)"),
+                          _matrix_block("constraint_bias", terms.constraint_bias, "(dA/dt) u"),
+                      ]),
+        build_program("constraints", "Constraint matrix of A(q) u = 0.", [arg_q, arg_p], [
+            _matrix_block("constraint_matrix", terms.constraint_matrix,
+                          "A(q): holonomic gradients, then nonholonomic rows"),
+        ]),
+        build_program("holonomic", "Holonomic constraint residuals h(q) and their gradient.",
+                      [arg_q, arg_p], [
+                          _matrix_block("residual", terms.holonomic, "h(q)", "m"),
+                          _matrix_block("gradient", terms.holonomic.jacobian(syms.q), "dh/dq"),
+                      ]),
+        build_program("energy", "Total mechanical energy (kinetic plus gravitational).",
+                      [arg_q, arg_u, arg_p],
+                      [Block("energy", (1,), [terms.energy], "T + V", "J")]),
+    ]
+    for extra in spec.extra_outputs:
+        exprs = [derive._plain(e, syms) for e in extra.expressions]
+        programs.append(build_program(extra.name, extra.doc, [arg_q, arg_u, arg_p],
+                                      [Block(extra.name, extra.shape, exprs, extra.doc,
+                                             extra.unit)]))
+    if spec.equilibrium is not None:
+        lin = derive.linear_terms(spec, terms)
+        speed = Argument("u", [lin.speed], ["v [m/s]: reference forward speed"])
+        blocks = [
+            Block("q0", (n,), lin.q0, "equilibrium coordinates"),
+            Block("u0", (n,), lin.u0, "equilibrium speeds"),
+            _matrix_block("mass_matrix", lin.mass_matrix, "M(q0)"),
+            _matrix_block("forcing", lin.forcing, "F(q0, u0, 0)"),
+            _matrix_block("forcing_dq", lin.forcing_dq, "dF/dq at the equilibrium"),
+            _matrix_block("forcing_du", lin.forcing_du, "dF/du at the equilibrium"),
+            _matrix_block("forcing_dr", lin.forcing_dr, "dF/dr at the equilibrium"),
+            _matrix_block("constraint_matrix", lin.constraint_matrix, "A(q0)"),
+        ]
+        for j, dA in enumerate(lin.constraint_dq):
+            blocks.append(_matrix_block(f"constraint_dq{j}", dA, f"dA/dq[{j}] at q0"))
+        programs.append(build_program("linear", "First-order terms at the equilibrium "
+                                      "(exact; the reduction is numeric).",
+                                      [speed, arg_p], blocks))
+    return programs, n, m
+
+
+def _manifest(spec, programs, digest, n, m):
+    def table(quantities):
+        return [{"name": q.name, "unit": q.unit, "meaning": q.meaning} for q in quantities]
+
+    return {
+        "model": spec.name,
+        "description": spec.description,
+        "references": spec.references,
+        "parameters": table(spec.parameters),
+        "coordinates": table(spec.coordinates),
+        "speeds": table(spec.speeds),
+        "inputs": table(spec.inputs),
+        "constraints": {"holonomic": spec.holonomic_names,
+                        "nonholonomic": spec.nonholonomic_names},
+        "dependent_coordinates": spec.dependent_coordinates,
+        "dependent_speeds": spec.dependent_speeds,
+        "sizes": {"n_q": n, "n_u": n, "n_r": len(spec.inputs), "n_p": len(spec.parameters),
+                  "n_hol": len(spec.holonomic), "n_constraints": m},
+        "functions": {
+            prog.name: {
+                "arguments": [arg.name for arg in prog.arguments],
+                "size": prog.size,
+                "operations": prog.operation_count(),
+                "blocks": [{"name": b.name, "offset": off, "shape": list(b.shape),
+                            "unit": b.unit, "doc": b.doc} for b, off in prog.offsets()],
+            } for prog in programs
+        },
+        "source_hash": digest,
+        "tools": {"sympy": sm.__version__, "casadi": _casadi_version()},
+    }
+
+
+def _banner(model, digest):
+    return (f"/* Generated by `make generate` (python -m codegen) from codegen/{model}.py.\n"
+            f" * DO NOT EDIT: change the generator and regenerate.\n"
+            f" * source hash: {digest}\n */\n")
+
+
+def generate_model(name, digest, outdir: Path):
+    module = importlib.import_module(f"codegen.{name}")
+    spec = module.build()
+    programs, n, m = build_programs(spec)
+    manifest = _manifest(spec, programs, digest, n, m)
+    manifest_json = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
+    banner = _banner(name, digest)
+    constants = {
+        "N_Q": n, "N_U": n, "N_R": len(spec.inputs), "N_P": len(spec.parameters),
+        "N_HOL": len(spec.holonomic), "N_CONSTRAINTS": m,
+        "DEPENDENT_COORDINATES": spec.dependent_coordinates,
+        "DEPENDENT_SPEEDS": spec.dependent_speeds,
+    }
+    files = {
+        f"{name}.h": emit_c.header_source(name, banner, programs, constants, manifest_json),
+        f"{name}.c": emit_c.source_file(name, banner, programs),
+        f"{name}_casadi.py": emit_casadi.module_source(name, banner, programs),
+        f"{name}_ext.pyx": emit_cython.shim_source(name, banner, programs),
+        f"{name}_manifest.json": manifest_json,
+    }
+    for filename, text in files.items():
+        (outdir / filename).write_text(text)
+    return manifest
+
+
+def main(target="generated"):
+    if os.environ.get("PYTHONHASHSEED") != "0":
+        # sympy's internal orderings can follow string hashes: pin them.
+        os.environ["PYTHONHASHSEED"] = "0"
+        os.execv(sys.executable, [sys.executable, "-m", "codegen", target])
+    target = Path(target)
+    digest = source_hash()
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="bikemodels-gen-") as scratch:
+        scratch = Path(scratch)
+        (scratch / "__init__.py").write_text('"""Generated model code (see manifest files)."""\n')
+        for name in MODELS:
+            t0 = time.perf_counter()
+            manifest = generate_model(name, digest, scratch)
+            ops = {k: v["operations"] for k, v in manifest["functions"].items()}
+            print(f"{name}: {time.perf_counter() - t0:.1f} s, operations after CSE: {ops}")
+        target.mkdir(exist_ok=True)
+        for path in sorted(scratch.iterdir()):
+            shutil.copyfile(path, target / (path.name + ".tmp"))
+        for path in sorted(scratch.iterdir()):
+            os.replace(target / (path.name + ".tmp"), target / path.name)
+    print(f"generated/ written in {time.perf_counter() - start:.1f} s")

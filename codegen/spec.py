@@ -1,0 +1,83 @@
+"""What a model file hands to the emitter: symbols with meaning, and equations.
+
+A model module in ``codegen/`` builds one :class:`ModelSpec` and states only
+mechanics: coordinates, speeds, inputs, parameters, constraints and the
+unconstrained equations of motion. Everything native (solving the
+constrained equations, partitioning, projection, linearisation) is generic
+and lives in ``bikemodels/_native``; it relies on the conventions below.
+
+Conventions the native machinery relies on
+------------------------------------------
+* Generalised speeds are coordinate derivatives: ``q' = u`` (so ``n_q == n_u``).
+* The equations are ``M(q) u' = F(q, u, r) + A(q)^T lam`` with the
+  constraints ``A(q) u = 0``. The first ``n_hol`` rows of ``A`` are the
+  gradients of the holonomic constraints ``h(q) = 0``; the rest are
+  nonholonomic. ``lam`` are the constraint forces conjugate to those rows.
+* ``adot_u(q, u)`` is ``(dA/dt) u``, the velocity-product part of the
+  acceleration-level constraints ``A u' + (dA/dt) u = 0``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sm
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A named scalar slot of an input or output array."""
+
+    name: str
+    symbol: sm.Symbol
+    unit: str
+    meaning: str
+
+
+@dataclass
+class Output:
+    """One emitted C function: a flat array of expressions with named slots."""
+
+    name: str
+    doc: str
+    expressions: list  # flat list of sympy expressions
+    slot_names: list  # one name per expression
+    shape: tuple  # logical shape, row-major over ``expressions``
+    unit: str = ""
+
+
+@dataclass
+class Equilibrium:
+    """A steady motion to linearise about.
+
+    ``q0`` and ``u0`` give every coordinate and speed as an expression in the
+    parameters and the symbol ``speed`` (the reference forward speed).
+    ``perturbed`` lists the coordinates whose partial derivatives are needed
+    (the others are ignorable: no equation depends on them).
+    """
+
+    speed: sm.Symbol
+    q0: list
+    u0: list
+    perturbed: list  # indices into q
+
+
+@dataclass
+class ModelSpec:
+    name: str
+    description: str
+    parameters: list  # of Quantity
+    coordinates: list  # of Quantity (q)
+    speeds: list  # of Quantity (u = q')
+    inputs: list  # of Quantity (r: applied loads)
+    holonomic: list  # expressions h(q) = 0
+    holonomic_names: list
+    nonholonomic: list  # expressions a(q) . u = 0 (linear in u)
+    nonholonomic_names: list
+    dependent_coordinates: list  # indices into q, one per holonomic constraint
+    dependent_speeds: list  # indices into u, one per constraint row
+    mass_matrix: sm.Matrix
+    forcing: sm.Matrix
+    energy: sm.Expr
+    extra_outputs: list = field(default_factory=list)  # of Output
+    equilibrium: Equilibrium | None = None
+    references: list = field(default_factory=list)

@@ -1,0 +1,1 @@
+"""Generated model code (see manifest files)."""

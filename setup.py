@@ -1,0 +1,44 @@
+"""Build the native extensions: generated C plus the shared machinery, through Cython.
+
+Each extension is compiled once, at install time. ``BIKEMODELS_ONLY`` (a
+comma-separated list of extension short names) restricts the build during
+development, e.g. ``BIKEMODELS_ONLY=eigen python setup.py build_ext --inplace``.
+"""
+import os
+
+import numpy
+from Cython.Build import cythonize
+from setuptools import Extension, setup
+
+NATIVE = "bikemodels/_native"
+COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
+
+EXTENSIONS = {
+    "whipple_toroidal": Extension(
+        "bikemodels._native.whipple_toroidal",
+        sources=["generated/whipple_toroidal_ext.pyx", "generated/whipple_toroidal.c",
+                 f"{NATIVE}/bm_linalg.c", f"{NATIVE}/bm_constrained.c"],
+        include_dirs=["generated", NATIVE, numpy.get_include()],
+        extra_compile_args=COMPILE_ARGS,
+    ),
+    "eigen": Extension(
+        "bikemodels._native.eigen",
+        sources=[f"{NATIVE}/eigen.pyx", f"{NATIVE}/bm_eigen.c"],
+        include_dirs=[NATIVE, numpy.get_include()],
+        extra_compile_args=COMPILE_ARGS,
+    ),
+}
+
+only = [name for name in os.environ.get("BIKEMODELS_ONLY", "").split(",") if name]
+selected = [EXTENSIONS[name] for name in (only or EXTENSIONS)]
+
+setup(
+    packages=["bikemodels", "bikemodels._native", "bikemodels.tyre", "bikemodels._generated"],
+    package_dir={"bikemodels._generated": "generated"},
+    package_data={"bikemodels._generated": ["*.json"], "bikemodels.tyre": ["data/*.tir"]},
+    ext_modules=cythonize(selected, language_level=3, include_path=[NATIVE],
+                          build_dir="build/cython",
+                          compiler_directives={"boundscheck": False, "wraparound": False,
+                                               "cdivision": True}),
+    zip_safe=False,
+)
