@@ -64,9 +64,9 @@ int bm_project(bm_work *w, double *q, const double *p, double tol, int maxit)
     if (!all_finite(q, n)) return BM_ERR_NOT_FINITE;
     for (int it = 0; it <= maxit; it++) {
         md->holonomic(q, NULL, NULL, p, w->hol);
+        if (!all_finite(w->hol, h + h * n)) return BM_ERR_NOT_FINITE;  /* fmax drops NaN */
         double worst = 0.0;
         for (int i = 0; i < h; i++) worst = fmax(worst, fabs(w->hol[i]));
-        if (!isfinite(worst)) return BM_ERR_NOT_FINITE;
         if (worst <= tol) return it;
         if (it == maxit) break;
         /* Newton step on the dependent coordinates: (dh/dq_dep) dq = -h. */

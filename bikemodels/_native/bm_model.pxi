@@ -99,6 +99,26 @@ cdef class NativeModel:
         _call(index, &qv[0], &uv[0], &rv[0], &pv[0], &ov[0])
         return out
 
+    def evaluate_rows(self, str name, q, u, p):
+        """One generated function of (q, u, p) at each row of q and u: (N, size)."""
+        if name not in _FUNCTIONS or name == "linear":
+            raise KeyError(f"no generated state function {name!r}")
+        index, size = _FUNCTIONS[name]
+        qa, _ = _rows(q, _MODEL.n, "q")
+        ua, _ = _rows(u, _MODEL.n, "u")
+        if ua.shape[0] != qa.shape[0]:
+            raise ValueError(f"q has {qa.shape[0]} rows but u has {ua.shape[0]}")
+        cdef double[::1] pv = _vector(p, _MODEL.n_p, "p")
+        cdef double[::1] rv = np.zeros(max(_MODEL.n_r, 1))
+        out = np.empty((qa.shape[0], size))
+        cdef double[:, ::1] qv = qa, uv = ua, ov = out
+        cdef Py_ssize_t i, rows = qa.shape[0]
+        cdef int k = index
+        with nogil:
+            for i in range(rows):
+                _call(k, &qv[i, 0], &uv[i, 0], &rv[0], &pv[0], &ov[i, 0])
+        return out
+
     def project(self, q, p, double tol=1e-13, int maxit=50):
         """Coordinates with the dependent entries solved from h(q) = 0."""
         qa = np.array(_vector(q, _MODEL.n, "q"))

@@ -1,0 +1,44 @@
+# Quick start: `make demo` (set up, run the stability analysis of the benchmark
+# with a crowned rear tyre) and `make test` (set up, run the tests).
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+# Everything the installed package is built from: reinstall when any changes.
+SOURCES := pyproject.toml setup.py $(shell find bikemodels generated -type f \
+	\( -name '*.py' -o -name '*.pyx' -o -name '*.pxi' -o -name '*.c' -o -name '*.h' \
+	-o -name '*.json' -o -name '*.tir' \) -not -path '*/__pycache__/*' 2>/dev/null)
+
+.PHONY: setup install test demo generate bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --upgrade pip
+
+setup: $(BIN)/python
+
+install: $(VENV)/.installed
+$(VENV)/.installed: $(BIN)/python $(SOURCES)
+	$(BIN)/python -m pip install ".[test]"
+	touch $@
+
+# Tests run against the installed package (pytest's rootdir is not on sys.path).
+test: install
+	$(BIN)/pytest tests -q
+
+demo: install
+	mkdir -p out
+	$(BIN)/bikemodels stability --rear-crown 0.3 --speeds 0:10:0.01 --plot out/eigenvalues_rear_crown_0.3.png \
+		| tee out/stability_rear_crown_0.3.txt
+	@echo "table: out/stability_rear_crown_0.3.txt   plot: out/eigenvalues_rear_crown_0.3.png"
+
+# Symbolic derivation -> generated/ (needs only the pinned sympy and casadi).
+generate: $(BIN)/python
+	$(BIN)/python -m pip install -q "sympy==1.14.0" "casadi==3.8.2"
+	$(BIN)/python -m codegen generated
+
+bench: install
+	$(BIN)/python -m pip install -q ".[bench]"
+	$(BIN)/python bench/run_all.py
+
+clean:
+	rm -rf build out $(VENV) *.egg-info

@@ -1,0 +1,200 @@
+"""The Whipple bicycle with crowned (toroidal) tyres: linear and nonlinear analysis.
+
+    >>> from bikemodels.whipple import Whipple
+    >>> bike = Whipple()                       # Meijaard 2007 benchmark, knife edges
+    >>> mats = bike.with_crowns(rear=0.3).linear_matrices()
+    >>> mats.M, mats.C1, mats.K0, mats.K2      # M q'' + v C1 q' + (g K0 + v^2 K2) q = f
+
+Coordinates, speeds and their order are those of the generated model (see
+``Whipple.coordinate_names``); speeds are coordinate rates. The reduced
+state integrated in simulations is [independent coordinates, independent
+speeds] = [x, y, yaw, roll, theta_R, steer, theta_F, u_roll, u_theta_R, u_steer].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ._native import whipple_toroidal as _native
+from .errors import BikemodelsError
+from .linearize import reduce_linear
+from .parameters import WhippleParameters
+
+
+@dataclass(frozen=True)
+class LinearMatrices:
+    """Meijaard et al. 2007 form: M q'' + v C1 q' + (g K0 + v^2 K2) q = f, q = [roll, steer]."""
+
+    M: np.ndarray
+    C1: np.ndarray
+    K0: np.ndarray
+    K2: np.ndarray
+    g: float
+
+    def state_matrix(self, speed: float) -> np.ndarray:
+        """A of x' = A x for x = [roll, steer, roll rate, steer rate]."""
+        K = self.g * self.K0 + speed ** 2 * self.K2
+        Minv = np.linalg.inv(self.M)
+        return np.block([[np.zeros((2, 2)), np.eye(2)], [-Minv @ K, -speed * Minv @ self.C1]])
+
+    def to_dict(self):
+        return {"M": self.M.tolist(), "C1": self.C1.tolist(), "K0": self.K0.tolist(),
+                "K2": self.K2.tolist(), "g": self.g}
+
+
+class Whipple:
+    """One parameter set of the model, with its native solver."""
+
+    def __init__(self, parameters: WhippleParameters | dict | None = None):
+        if parameters is None:
+            parameters = WhippleParameters.benchmark()
+        elif not isinstance(parameters, WhippleParameters):
+            parameters = WhippleParameters.from_dict(dict(parameters))
+        self.parameters = parameters
+        self.native = _native.NativeModel()
+        manifest = self.native.manifest
+        names = [item["name"] for item in manifest["parameters"]]
+        if tuple(names) != tuple(parameters.to_dict()):
+            raise BikemodelsError("parameter order of the compiled model differs from "
+                                  "bikemodels.parameters: rebuild the package")
+        self.p = parameters.to_array()
+        self.coordinate_names = [item["name"] for item in manifest["coordinates"]]
+        self.speed_names = [item["name"] for item in manifest["speeds"]]
+        self._ind_q = self.native.independent_coordinates
+        self._ind_u = self.native.independent_speeds
+        self.state_names = ([self.coordinate_names[i] for i in self._ind_q]
+                            + [self.speed_names[i] for i in self._ind_u])
+
+    def with_crowns(self, rear: float | None = None, front: float | None = None) -> "Whipple":
+        """The same bicycle with other tyre crown radii [m]."""
+        return Whipple(self.parameters.with_crowns(rear=rear, front=front))
+
+    def _index(self, name):
+        return self.coordinate_names.index(name)
+
+    # -- linear analysis -------------------------------------------------
+    def reduced_linear_system(self, speed: float):
+        """All independent coordinates and speeds, linearised at ``speed`` (exact)."""
+        if not np.isfinite(speed):
+            raise BikemodelsError(f"speed must be finite, got {speed}")
+        raw = self.native.evaluate("linear", u=[float(speed)], p=self.p)
+        return reduce_linear(self.native.manifest, raw)
+
+    def linear_matrices(self) -> LinearMatrices:
+        """M, C1, K0, K2 about upright straight running, for any crown radii.
+
+        The equations are exactly polynomial in the speed (C linear, K
+        quadratic), so two exact linearisations (v = 0 and v = 1) separate
+        the terms without approximation.
+        """
+        roll, steer = self._index("roll"), self._index("steer")
+        lat_u = [self._ind_u.index(roll), self._ind_u.index(steer)]
+        lat_q = [self._ind_q.index(roll), self._ind_q.index(steer)]
+
+        def lateral(v):
+            red = self.reduced_linear_system(v)
+            return (red.mass[np.ix_(lat_u, lat_u)], red.damping[np.ix_(lat_u, lat_u)],
+                    red.stiffness[np.ix_(lat_u, lat_q)])
+
+        M, _, K_at_0 = lateral(0.0)
+        _, C_at_1, K_at_1 = lateral(1.0)
+        g = self.parameters.g
+        return LinearMatrices(M=M, C1=C_at_1, K0=K_at_0 / g, K2=K_at_1 - K_at_0, g=g)
+
+    # -- nonlinear model -------------------------------------------------
+    def upright_state(self, speed: float, roll: float = 0.0, steer: float = 0.0,
+                      roll_rate: float = 0.0, steer_rate: float = 0.0):
+        """A consistent full state (q, u) near upright running at ``speed`` [m/s].
+
+        ``speed`` sets the rear wheel rate to -speed / rR (forward rolling).
+        """
+        q = np.zeros(len(self.coordinate_names))
+        q[self._index("roll")], q[self._index("steer")] = roll, steer
+        q = self.native.project(q, self.p)
+        u = np.zeros_like(q)
+        u[self._index("roll")], u[self._index("steer")] = roll_rate, steer_rate
+        u[self._index("theta_R")] = -speed / self.parameters.rR
+        u = self.native.dependent_speeds(q, u, self.p)
+        return q, u
+
+    def reduced_state(self, q, u):
+        """[independent coordinates, independent speeds] of a full state."""
+        return np.concatenate([np.asarray(q)[self._ind_q], np.asarray(u)[self._ind_u]])
+
+    def accelerations(self, q, u, r=None):
+        """u' (our coordinate order) at a consistent state."""
+        return self.native.accelerations(q, u, self.p, r)[0]
+
+    def solve(self, q, u, r=None):
+        """(u', lam): accelerations and constraint forces at a consistent state."""
+        return self.native.accelerations(q, u, self.p, r)
+
+    def energy(self, q, u):
+        return self.native.evaluate_rows("energy", q, u, self.p)[:, 0]
+
+    def contact_forces(self, lam) -> pd.DataFrame:
+        """Ground forces on the tyres from the multipliers, in the heading frame.
+
+        Normal forces are positive when the ground pushes up; longitudinal
+        forward; lateral to the right.
+        """
+        lam = np.atleast_2d(lam)
+        return pd.DataFrame({
+            "rear_normal": -lam[:, 0], "front_normal": -lam[:, 1],
+            "rear_longitudinal": lam[:, 2], "rear_lateral": lam[:, 3],
+            "front_longitudinal": lam[:, 4], "front_lateral": lam[:, 5],
+        })
+
+    def ode_function(self, r=None, q_guess=None):
+        return self.native.ode_function(self.p, r, q_guess)
+
+    def simulate(self, duration: float, q0=None, u0=None, *, speed: float = 5.0,
+                 roll: float = 0.0, steer: float = 0.0, roll_rate: float = 0.0,
+                 steer_rate: float = 0.0, r=None, t_eval=None, method: str = "DOP853",
+                 rtol: float = 1e-10, atol: float = 1e-12) -> "Simulation":
+        """Integrate the full nonlinear model (native right-hand side, scipy integrator)."""
+        from scipy.integrate import solve_ivp
+
+        if not (np.isfinite(duration) and duration > 0):
+            raise BikemodelsError(f"duration must be a positive number of seconds, got {duration}")
+        if q0 is None or u0 is None:
+            q0, u0 = self.upright_state(speed, roll, steer, roll_rate, steer_rate)
+        f = self.ode_function(r, q_guess=q0)
+        y0 = self.reduced_state(q0, u0)
+        sol = solve_ivp(f, (0.0, duration), y0, method=method, rtol=rtol, atol=atol,
+                        t_eval=t_eval, dense_output=False)
+        if sol.status < 0:
+            raise BikemodelsError(f"integration failed: {sol.message}")
+        return Simulation(self, sol.t, sol.y.T, r, q0, f.calls)
+
+
+class Simulation:
+    """Result of ``Whipple.simulate``: states and derived outputs at each time."""
+
+    def __init__(self, bike: Whipple, t, y, r, q_guess, calls):
+        self.bike, self.t, self.y, self.calls = bike, np.asarray(t), np.asarray(y), calls
+        _, self.q, self.u, self.lam = bike.native.state_derivative(
+            self.y, bike.p, r, q_guess=q_guess)
+        self.q, self.u, self.lam = (np.atleast_2d(a) for a in (self.q, self.u, self.lam))
+
+    def constraint_residuals(self) -> np.ndarray:
+        """|h(q)| per time (holonomic) from the generated residual function."""
+        n_hol = self.bike.native.manifest["sizes"]["n_hol"]
+        return self.bike.native.evaluate_rows("holonomic", self.q, self.u,
+                                              self.bike.p)[:, :n_hol]
+
+    def energy(self) -> np.ndarray:
+        return self.bike.energy(self.q, self.u)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        cols = {"time": self.t}
+        cols.update({name: self.q[:, i] for i, name in enumerate(self.bike.coordinate_names)})
+        cols.update({name: self.u[:, i] for i, name in enumerate(self.bike.speed_names)})
+        frame = pd.DataFrame(cols)
+        frame["energy"] = self.energy()
+        res = self.constraint_residuals()
+        for k, name in enumerate(self.bike.native.manifest["constraints"]["holonomic"]):
+            frame[f"residual_{name}"] = res[:, k]
+        return pd.concat([frame, self.bike.contact_forces(self.lam)], axis=1)

@@ -1,0 +1,3 @@
+# a list, not a mapping
+- 1.02
+- 0.08

@@ -1,0 +1,34 @@
+# YAML syntax error on line 23
+parameterization: benchmark
+parameters: benchmark
+rider: True
+description: |
+  Meijaard et al. (2007) Table 1.
+values:
+  IBxx: 9.2
+  IBxz: 2.4
+  IByy: 11.0
+  IBzz: 2.8
+  IFxx: 0.1405
+  IFyy: 0.28
+  IHxx: 5.892e-2
+  IHxz: -7.56e-3
+  IHyy: 0.06
+  IHzz: 708e-5
+  IRxx: 0.0603
+  IRyy: 0.12
+  c: 0.08
+  g: 9.81
+  lam: 0.31415926535897932385
+  mB: 85.0: 1
+  mF: 3.0
+  mH: 4.0
+  mR: 2.0
+  rF: 0.35
+  rR: 0.3
+  v: 5.0
+  w: 1.02
+  xB: 0.3
+  xH: 0.9
+  zB: -0.9
+  zH: -0.7

@@ -1,0 +1,106 @@
+"""Linearised Whipple bicycle: published matrices, crown radii, and an independent route."""
+import numpy as np
+import pytest
+
+from bikemodels.parameters import WhippleParameters
+from bikemodels.whipple import Whipple
+
+import published
+
+
+def _close(actual, expected, rel):
+    """Entry-wise relative agreement; zero entries against the matrix's scale."""
+    scale = np.maximum(np.abs(expected), np.abs(expected).max())
+    return np.all(np.abs(actual - expected) <= rel * scale)
+
+
+@pytest.fixture(scope="module")
+def benchmark():
+    return Whipple().linear_matrices()
+
+
+@pytest.mark.parametrize("name", ["M", "C1", "K0", "K2"])
+def test_meijaard_matrices_to_1e12(benchmark, name):
+    expected = published.matrix(name)
+    actual = getattr(benchmark, name)
+    rel = np.abs(actual - expected) / np.where(expected == 0, np.abs(expected).max(), np.abs(expected))
+    assert rel.max() < 1e-12, f"{name}: worst relative error {rel.max():.2e}\n{actual}"
+
+
+def test_zero_crown_is_the_knife_edge_limit(benchmark):
+    """A vanishing crown radius approaches the knife edge continuously (linear in rc)."""
+    for eps in (1e-6, 1e-9):
+        crowned = Whipple().with_crowns(rear=eps, front=eps).linear_matrices()
+        for name in ("M", "C1", "K0", "K2"):
+            a, b = getattr(crowned, name), getattr(benchmark, name)
+            assert _close(a, b, 100 * eps), name
+            if name == "K0":
+                assert not np.array_equal(a, b), "the crown radius must reach the equations"
+
+
+def test_rear_crown_gravity_roll_stiffness_closed_form():
+    """A rear crown lifts the rear end of the roll axis to the crown centre.
+
+    The roll axis runs from the rear crown centre (height rcR) to the front
+    contact (height 0); gravity's roll stiffness is -sum m_i * (height of the
+    mass above that axis). Nothing else changes at first order for a rear
+    crown, since the contact material point stays the instantaneous axis.
+    """
+    p = WhippleParameters.benchmark()
+    rcR = 0.3
+    knife = Whipple(p).linear_matrices()
+    crowned = Whipple(p.with_crowns(rear=rcR)).linear_matrices()
+    bodies = [(p.mR, 0.0, -p.rR), (p.mB, p.xB, p.zB), (p.mH, p.xH, p.zH), (p.mF, p.w, -p.rF)]
+    expected = sum(m * z + m * rcR * (1 - x / p.w) for m, x, z in bodies)
+    assert crowned.K0[0, 0] == pytest.approx(expected, rel=1e-13)
+    assert np.allclose(crowned.M, knife.M, rtol=1e-13, atol=0)
+    assert np.allclose(crowned.C1, knife.C1, rtol=1e-12, atol=1e-13)
+    assert np.allclose(crowned.K2, knife.K2, rtol=1e-12, atol=1e-13)
+
+
+def _lateral_jacobian_by_central_differences(bike, speed, h=1e-6):
+    """d(y')/dy for y = [roll, steer, roll rate, steer rate] of the nonlinear RHS."""
+    q0, u0 = bike.upright_state(speed)
+    y0 = bike.reduced_state(q0, u0)
+    names = bike.state_names
+    lateral = [names.index(n) for n in ("roll", "steer", "u_roll", "u_steer")]
+    rows = []
+    for j in lateral:
+        step = np.zeros_like(y0)
+        step[j] = h
+        ydot_plus = bike.native.state_derivative(y0 + step, bike.p, q_guess=q0)[0]
+        ydot_minus = bike.native.state_derivative(y0 - step, bike.p, q_guess=q0)[0]
+        rows.append((ydot_plus - ydot_minus)[lateral] / (2 * h))
+    return np.array(rows).T
+
+
+@pytest.mark.parametrize("crowns", [(0.3, 0.0), (0.0, 0.05), (0.02, 0.4), (0.45, 0.6)])
+@pytest.mark.parametrize("speed", [0.5, 4.0, 8.0])
+def test_linear_matrices_match_nonlinear_model(crowns, speed):
+    """Independent route: central differences of the native nonlinear RHS, to 1e-7."""
+    bike = Whipple().with_crowns(rear=crowns[0], front=crowns[1])
+    exact = bike.linear_matrices().state_matrix(speed)
+    numeric = _lateral_jacobian_by_central_differences(bike, speed)
+    assert np.abs(numeric - exact).max() <= 1e-7 * np.abs(exact).max()
+
+
+def test_front_crown_changes_steer_stiffness_not_inertia():
+    """A front crown moves the front contact sideways with lean and steer: K0 changes, M not."""
+    knife = Whipple().linear_matrices()
+    crowned = Whipple().with_crowns(front=0.05).linear_matrices()
+    assert np.allclose(crowned.M, knife.M, rtol=1e-13, atol=0)
+    assert not np.allclose(crowned.K0, knife.K0, rtol=1e-6)
+
+
+def test_steady_motion_loads_balance_weight():
+    """In upright running the normal loads carry the weight and no friction acts."""
+    p = WhippleParameters.benchmark().with_crowns(rear=0.1, front=0.2)
+    bike = Whipple(p)
+    red = bike.reduced_linear_system(5.0)
+    lam = red.multipliers
+    weight = (p.mR + p.mB + p.mH + p.mF) * p.g
+    assert -(lam[0] + lam[1]) == pytest.approx(weight, rel=1e-13)
+    assert np.abs(lam[2:]).max() < 1e-10 * weight
+    # Static front load from the moment balance about the rear contact.
+    moment = p.mB * p.xB + p.mH * p.xH + p.mF * p.w
+    assert -lam[1] == pytest.approx(moment * p.g / p.w, rel=1e-12)

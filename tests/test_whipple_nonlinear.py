@@ -1,0 +1,122 @@
+"""Nonlinear Whipple bicycle: invariants, the linear limit, and the generated C."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq, curve_fit
+
+from bikemodels._native.whipple_toroidal import NativeModelError
+from bikemodels.whipple import Whipple
+
+CROWNED = {"rear": 0.3, "front": 0.05}
+
+
+@pytest.fixture(scope="module")
+def crowned_run():
+    bike = Whipple().with_crowns(**CROWNED)
+    sim = bike.simulate(5.0, speed=4.0, roll=0.05, steer=-0.02, roll_rate=0.3,
+                        rtol=1e-12, atol=1e-13)
+    return bike, sim
+
+
+def test_energy_is_conserved(crowned_run):
+    _, sim = crowned_run
+    energy = sim.energy()
+    assert np.abs(energy - energy[0]).max() / abs(energy[0]) < 1e-9
+
+
+def test_energy_is_conserved_on_knife_edges():
+    sim = Whipple().simulate(5.0, speed=5.0, roll=0.05, roll_rate=0.3, rtol=1e-12, atol=1e-13)
+    energy = sim.energy()
+    assert np.abs(energy - energy[0]).max() / abs(energy[0]) < 1e-9
+
+
+def test_holonomic_constraints_hold(crowned_run):
+    _, sim = crowned_run
+    assert np.abs(sim.constraint_residuals()).max() < 1e-10
+
+
+def test_nonholonomic_constraints_hold(crowned_run):
+    bike, sim = crowned_run
+    A = bike.native.evaluate_rows("constraints", sim.q, sim.u, bike.p).reshape(len(sim.t), 6, 9)
+    residual = np.einsum("tij,tj->ti", A, sim.u)
+    assert np.abs(residual).max() < 1e-12 * np.abs(sim.u).max()
+
+
+def test_contact_forces_carry_the_weight_on_average(crowned_run):
+    """Over an oscillation the mean vertical ground force is the weight (no vertical drift)."""
+    bike, sim = crowned_run
+    p = bike.parameters
+    forces = sim.to_dataframe()
+    assert (forces.rear_normal > 0).all() and (forces.front_normal > 0).all()
+    total = forces.rear_normal + forces.front_normal
+    weight = (p.mR + p.mB + p.mH + p.mF) * p.g
+    assert abs(total.mean() / weight - 1) < 0.05
+
+
+def _damped_cosine(t, a, sigma, omega, phase):
+    return a * np.exp(sigma * t) * np.cos(omega * t + phase)
+
+
+@pytest.mark.parametrize("crowns", [(0.0, 0.0), (0.3, 0.0)])
+def test_small_weave_matches_linear_eigenvalue(crowns):
+    """A small weave-shaped perturbation at 5 m/s grows/decays at the weave eigenvalue."""
+    speed = 5.0
+    bike = Whipple().with_crowns(rear=crowns[0], front=crowns[1])
+    A = bike.linear_matrices().state_matrix(speed)
+    values, vectors = np.linalg.eig(A)
+    k = np.argmax(values.imag)  # the weave: the oscillatory pair
+    weave = values[k]
+    start = 1e-4 * np.real(vectors[:, k] / vectors[0, k])  # roll amplitude 1e-4 rad
+    q0, u0 = bike.upright_state(speed, roll=start[0], steer=start[1],
+                                roll_rate=start[2], steer_rate=start[3])
+    f = bike.ode_function(q_guess=q0)
+    roll_index = bike.state_names.index("roll")
+    sol = solve_ivp(f, (0.0, 4.0), bike.reduced_state(q0, u0), method="DOP853",
+                    rtol=1e-12, atol=1e-16, dense_output=True)
+    roll = lambda t: sol.sol(t)[roll_index]
+    # Frequency from zero crossings (independent of the fit).
+    grid = np.linspace(0.05, 4.0, 4000)
+    sign = np.sign(roll(grid))
+    crossings = [brentq(roll, grid[i], grid[i + 1]) for i in np.nonzero(sign[:-1] != sign[1:])[0]]
+    omega = np.pi / np.mean(np.diff(crossings))
+    t = np.linspace(0.0, 4.0, 2000)
+    (a, sigma, omega_fit, phase), _ = curve_fit(_damped_cosine, t, roll(t),
+                                                p0=[1e-4, 0.0, omega, 0.0])
+    assert omega == pytest.approx(weave.imag, rel=1e-3)
+    assert omega_fit == pytest.approx(weave.imag, rel=1e-3)
+    assert sigma == pytest.approx(weave.real, rel=1e-3)
+
+
+def test_accelerations_batch_equals_single_calls(crowned_run):
+    bike, sim = crowned_run
+    batch, lam = bike.native.accelerations(sim.q[:5], sim.u[:5], bike.p)
+    for i in range(5):
+        single, single_lam = bike.solve(sim.q[i], sim.u[i])
+        assert np.array_equal(batch[i], single) and np.array_equal(lam[i], single_lam)
+
+
+def test_bad_state_gives_clear_errors():
+    bike = Whipple()
+    q, u = bike.upright_state(5.0)
+    with pytest.raises(ValueError, match="q must have shape"):
+        bike.accelerations(q[:5], u)
+    q_bad = q.copy()
+    q_bad[4] = np.nan
+    with pytest.raises(NativeModelError, match="NaN"):
+        bike.native.project(q_bad, bike.p)
+    f = bike.ode_function(q_guess=q)
+    y = bike.reduced_state(q, u)
+    y[0] = np.inf
+    with pytest.raises(NativeModelError, match="right-hand side"):
+        f(0.0, y)
+    with pytest.raises(ValueError, match="duration"):
+        bike.simulate(-1.0)
+
+
+def test_wheel_plane_horizontal_is_reported_not_nan():
+    """Lying flat (roll = 90 deg) the toroidal contact is undefined: an error, not NaN."""
+    bike = Whipple().with_crowns(front=0.05)
+    q, _ = bike.upright_state(1.0)
+    q[4] = np.pi / 2
+    with pytest.raises(NativeModelError):
+        bike.native.project(q, bike.p)
