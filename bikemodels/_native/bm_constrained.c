@@ -20,17 +20,23 @@ bm_work *bm_work_new(const bm_model *model)
     w->model = model;
     w->n_iq = n - h;
     w->n_iu = n - m;
+    const size_t d = sizeof(double);
     w->ind_q = malloc(sizeof(int) * (size_t)(n + 1));
     w->ind_u = malloc(sizeof(int) * (size_t)(n + 1));
     w->piv = malloc(sizeof(int) * (size_t)k);
-    w->eom = malloc(sizeof(double) * (size_t)(n * n + n + m));
-    w->A = malloc(sizeof(double) * (size_t)(m * n));
-    w->kkt = malloc(sizeof(double) * (size_t)(k * k));
-    w->rhs = malloc(sizeof(double) * (size_t)k);
-    w->hol = malloc(sizeof(double) * (size_t)(h + h * n));
-    w->sq = malloc(sizeof(double) * (size_t)(k * k));
-    if (!w->ind_q || !w->ind_u || !w->piv || !w->eom || !w->A || !w->kkt || !w->rhs
-        || !w->hol || !w->sq) {
+    w->piv_dep = malloc(sizeof(int) * (size_t)(m + 1));
+    w->eom = malloc(d * (size_t)(n * n + n + m));
+    w->A = malloc(d * (size_t)(m * n + 1));
+    w->A_dep = malloc(d * (size_t)(m * m + 1));
+    w->C = malloc(d * (size_t)(n * n));
+    w->MC = malloc(d * (size_t)(n * n));
+    w->red = malloc(d * (size_t)(n * n));
+    w->rhs = malloc(d * (size_t)k);
+    w->hol = malloc(d * (size_t)(h + h * n + 1));
+    w->sq = malloc(d * (size_t)(k * k));
+    w->udot = malloc(d * (size_t)n);
+    if (!w->ind_q || !w->ind_u || !w->piv || !w->piv_dep || !w->eom || !w->A || !w->A_dep
+        || !w->C || !w->MC || !w->red || !w->rhs || !w->hol || !w->sq || !w->udot) {
         bm_work_free(w);
         return NULL;
     }
@@ -44,8 +50,9 @@ bm_work *bm_work_new(const bm_model *model)
 void bm_work_free(bm_work *w)
 {
     if (!w) return;
-    free(w->ind_q); free(w->ind_u); free(w->piv); free(w->eom); free(w->A);
-    free(w->kkt); free(w->rhs); free(w->hol); free(w->sq);
+    free(w->ind_q); free(w->ind_u); free(w->piv); free(w->piv_dep); free(w->eom);
+    free(w->A); free(w->A_dep); free(w->C); free(w->MC); free(w->red); free(w->rhs);
+    free(w->hol); free(w->sq); free(w->udot);
     free(w);
 }
 
@@ -81,68 +88,128 @@ int bm_project(bm_work *w, double *q, const double *p, double tol, int maxit)
     return BM_ERR_NO_CONVERGENCE;
 }
 
-int bm_dependent_speeds(bm_work *w, const double *q, double *u, const double *p)
+/* A(q) into w->A and the LU of its dependent columns into w->A_dep. */
+static int factor_constraints(bm_work *w, const double *q, const double *p)
 {
     const bm_model *md = w->model;
     const int n = md->n, m = md->m;
     md->constraints(q, NULL, NULL, p, w->A);
-    /* A_dep u_dep = -A_ind u_ind */
-    for (int i = 0; i < m; i++) {
+    if (!all_finite(w->A, m * n)) return BM_ERR_NOT_FINITE;
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < m; j++) w->A_dep[i * m + j] = w->A[i * n + md->dep_u[j]];
+    if (bm_lu_factor(w->A_dep, w->piv_dep, m)) return BM_ERR_SINGULAR_CONSTRAINTS;
+    return 0;
+}
+
+static void solve_dependent_speeds(bm_work *w, double *u)
+{
+    const bm_model *md = w->model;
+    const int n = md->n, m = md->m;
+    for (int i = 0; i < m; i++) {  /* A_dep u_dep = -A_ind u_ind */
         double s = 0.0;
         for (int j = 0; j < w->n_iu; j++) s += w->A[i * n + w->ind_u[j]] * u[w->ind_u[j]];
         w->rhs[i] = -s;
-        for (int j = 0; j < m; j++) w->sq[i * m + j] = w->A[i * n + md->dep_u[j]];
     }
-    if (bm_lu_factor(w->sq, w->piv, m)) return BM_ERR_SINGULAR_CONSTRAINTS;
-    bm_lu_solve(w->sq, w->piv, m, w->rhs);
+    bm_lu_solve(w->A_dep, w->piv_dep, m, w->rhs);
     for (int j = 0; j < m; j++) u[md->dep_u[j]] = w->rhs[j];
-    return all_finite(u, n) ? 0 : BM_ERR_NOT_FINITE;
+}
+
+int bm_dependent_speeds(bm_work *w, const double *q, double *u, const double *p)
+{
+    int status = factor_constraints(w, q, p);
+    if (status < 0) return status;
+    solve_dependent_speeds(w, u);
+    return all_finite(u, w->model->n) ? 0 : BM_ERR_NOT_FINITE;
+}
+
+/* Accelerations with w->A and w->A_dep current for this q. */
+static int partitioned_accelerations(bm_work *w, const double *q, const double *u,
+                                     const double *r, const double *p, double *udot,
+                                     double *lam)
+{
+    const bm_model *md = w->model;
+    const int n = md->n, m = md->m, ni = w->n_iu;
+    md->eom(q, u, r, p, w->eom);
+    const double *M = w->eom, *F = w->eom + n * n, *bias = w->eom + n * n + n;
+    double *C = w->C, *MC = w->MC, *R = w->red, *x = w->rhs;
+
+    /* Null-space basis C (n x ni) and particular acceleration d (in udot). */
+    for (int k = 0; k < ni; k++) {
+        for (int i = 0; i < m; i++) x[i] = -w->A[i * n + w->ind_u[k]];
+        bm_lu_solve(w->A_dep, w->piv_dep, m, x);
+        for (int i = 0; i < ni; i++) C[w->ind_u[i] * ni + k] = (i == k);
+        for (int i = 0; i < m; i++) C[md->dep_u[i] * ni + k] = x[i];
+    }
+    for (int i = 0; i < m; i++) x[i] = -bias[i];
+    bm_lu_solve(w->A_dep, w->piv_dep, m, x);
+    for (int i = 0; i < ni; i++) udot[w->ind_u[i]] = 0.0;
+    for (int i = 0; i < m; i++) udot[md->dep_u[i]] = x[i];
+
+    /* MC = M C; R = C^T M C; s = C^T (F - M d). */
+    double *s = x;
+    for (int i = 0; i < n; i++) {
+        double md_i = 0.0;
+        for (int k = 0; k < ni; k++) MC[i * ni + k] = 0.0;
+        for (int j = 0; j < n; j++) {
+            const double mij = M[i * n + j];
+            md_i += mij * udot[j];
+            for (int k = 0; k < ni; k++) MC[i * ni + k] += mij * C[j * ni + k];
+        }
+        w->sq[i] = F[i] - md_i;
+    }
+    for (int a = 0; a < ni; a++) {
+        double sa = 0.0;
+        for (int i = 0; i < n; i++) sa += C[i * ni + a] * w->sq[i];
+        s[a] = sa;
+        for (int b = 0; b < ni; b++) {
+            double rab = 0.0;
+            for (int i = 0; i < n; i++) rab += C[i * ni + a] * MC[i * ni + b];
+            R[a * ni + b] = rab;
+        }
+    }
+    if (bm_lu_factor(R, w->piv, ni)) return BM_ERR_SINGULAR_MASS;
+    bm_lu_solve(R, w->piv, ni, s);
+    for (int i = 0; i < n; i++) {
+        double v = udot[i];
+        for (int k = 0; k < ni; k++) v += C[i * ni + k] * s[k];
+        udot[i] = v;
+    }
+    if (lam) {  /* A_dep^T lam = (M u' - F)_dep */
+        for (int i = 0; i < m; i++) {
+            const int row = md->dep_u[i];
+            double v = -F[row];
+            for (int j = 0; j < n; j++) v += M[row * n + j] * udot[j];
+            lam[i] = v;
+        }
+        bm_lu_solve_transposed(w->A_dep, w->piv_dep, m, lam);
+        if (!all_finite(lam, m)) return BM_ERR_NOT_FINITE;
+    }
+    return all_finite(udot, n) ? 0 : BM_ERR_NOT_FINITE;
 }
 
 int bm_accelerations(bm_work *w, const double *q, const double *u, const double *r,
                      const double *p, double *udot, double *lam)
 {
-    const bm_model *md = w->model;
-    const int n = md->n, m = md->m, k = n + m;
-    md->eom(q, u, r, p, w->eom);
-    md->constraints(q, NULL, NULL, p, w->A);
-    const double *M = w->eom, *F = w->eom + n * n, *bias = w->eom + n * n + n;
-    double *K = w->kkt;
-    for (int i = 0; i < n; i++) {
-        memcpy(K + i * k, M + i * n, sizeof(double) * (size_t)n);
-        for (int j = 0; j < m; j++) K[i * k + n + j] = w->A[j * n + i];
-        w->rhs[i] = F[i];
-    }
-    for (int i = 0; i < m; i++) {
-        memcpy(K + (n + i) * k, w->A + i * n, sizeof(double) * (size_t)n);
-        memset(K + (n + i) * k + n, 0, sizeof(double) * (size_t)m);
-        w->rhs[n + i] = -bias[i];
-    }
-    if (bm_lu_factor(K, w->piv, k)) return BM_ERR_SINGULAR_KKT;
-    bm_lu_solve(K, w->piv, k, w->rhs);
-    memcpy(udot, w->rhs, sizeof(double) * (size_t)n);
-    if (lam)
-        for (int j = 0; j < m; j++) lam[j] = -w->rhs[n + j];
-    return all_finite(w->rhs, k) ? 0 : BM_ERR_NOT_FINITE;
+    int status = factor_constraints(w, q, p);
+    if (status < 0) return status;
+    return partitioned_accelerations(w, q, u, r, p, udot, lam);
 }
 
 int bm_state_derivative(bm_work *w, const double *y, const double *r, const double *p,
                         double *q_full, double *u_full, double *ydot, double *lam,
                         double tol, int maxit)
 {
-    const bm_model *md = w->model;
     const int n_iq = w->n_iq, n_iu = w->n_iu;
     for (int i = 0; i < n_iq; i++) q_full[w->ind_q[i]] = y[i];
     int status = bm_project(w, q_full, p, tol, maxit);
     if (status < 0) return status;
-    for (int i = 0; i < n_iu; i++) u_full[w->ind_u[i]] = y[n_iq + i];
-    status = bm_dependent_speeds(w, q_full, u_full, p);
+    status = factor_constraints(w, q_full, p);
     if (status < 0) return status;
-    /* u' goes into the workspace tail: rhs is reused by the solves. */
-    double *udot = w->sq;
-    status = bm_accelerations(w, q_full, u_full, r, p, udot, lam);
+    for (int i = 0; i < n_iu; i++) u_full[w->ind_u[i]] = y[n_iq + i];
+    solve_dependent_speeds(w, u_full);
+    status = partitioned_accelerations(w, q_full, u_full, r, p, w->udot, lam);
     if (status < 0) return status;
     for (int i = 0; i < n_iq; i++) ydot[i] = u_full[w->ind_q[i]];
-    for (int i = 0; i < n_iu; i++) ydot[n_iq + i] = udot[w->ind_u[i]];
+    for (int i = 0; i < n_iu; i++) ydot[n_iq + i] = w->udot[w->ind_u[i]];
     return 0;
 }

@@ -5,10 +5,14 @@
  * The first n_hol rows of A are dh/dq. Coordinate partitioning: the
  * dependent coordinates (one per holonomic constraint) follow from h(q) = 0
  * by Newton, the dependent speeds (one per constraint row) from A u = 0, and
- * the accelerations and multipliers from the KKT system
+ * the accelerations from the reduced equations: with u' = C a + d, where
+ * C spans the null space of A (C_ind = I, C_dep = -A_dep^-1 A_ind) and
+ * d_dep = -A_dep^-1 (dA/dt) u,
  *
- *     [ M  A^T ] [  u'  ]   [      F      ]
- *     [ A   0  ] [ -lam ] = [ -(dA/dt) u  ]
+ *     (C^T M C) a = C^T (F - M d),      A_dep^T lam = (M u' - F)_dep
+ *
+ * which is the KKT system [M A^T; A 0] solved by partitioning: one small LU
+ * of A_dep (shared with the dependent speeds) and one of C^T M C.
  *
  * Everything here is model independent; a model is a bm_model of function
  * pointers into its generated C. */
@@ -34,15 +38,15 @@ typedef struct {
     const bm_model *model;
     int n_iq, n_iu;     /* independent coordinates and speeds */
     int *ind_q, *ind_u; /* their indices */
-    int *piv;
-    double *eom, *A, *kkt, *rhs, *hol, *sq;
+    int *piv, *piv_dep;
+    double *eom, *A, *A_dep, *C, *MC, *red, *rhs, *hol, *sq, *udot;
 } bm_work;
 
 /* Error codes (negative returns). */
 #define BM_ERR_SINGULAR_HOLONOMIC -1   /* dh/dq_dep singular: no projection */
 #define BM_ERR_NO_CONVERGENCE -2       /* Newton did not reach the tolerance */
 #define BM_ERR_SINGULAR_CONSTRAINTS -3 /* A_dep singular: dependent speeds undefined */
-#define BM_ERR_SINGULAR_KKT -4         /* constrained mass matrix singular */
+#define BM_ERR_SINGULAR_MASS -4        /* reduced mass matrix C^T M C singular */
 #define BM_ERR_NOT_FINITE -5           /* NaN or inf in the state or the result */
 
 bm_work *bm_work_new(const bm_model *model);

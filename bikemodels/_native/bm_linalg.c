@@ -47,3 +47,22 @@ void bm_lu_solve(const double *lu, const int *piv, int n, double *b)
         b[i] = s / lu[i * n + i];
     }
 }
+
+void bm_lu_solve_transposed(const double *lu, const int *piv, int n, double *b)
+{
+    /* P a = L U, so a^T = U^T L^T P: solve U^T y = b, L^T z = y, x = P^T z. */
+    for (int i = 0; i < n; i++) {
+        double s = b[i];
+        for (int j = 0; j < i; j++) s -= lu[j * n + i] * b[j];
+        b[i] = s / lu[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        double s = b[i];
+        for (int j = i + 1; j < n; j++) s -= lu[j * n + i] * b[j];
+        b[i] = s;
+    }
+    for (int k = n - 1; k >= 0; k--) {
+        int p = piv[k];
+        if (p != k) { double t = b[k]; b[k] = b[p]; b[p] = t; }
+    }
+}

@@ -11,4 +11,7 @@ int bm_lu_factor(double *a, int *piv, int n);
 /* Solve with a factorised matrix; b (length n) is overwritten with x. */
 void bm_lu_solve(const double *lu, const int *piv, int n, double *b);
 
+/* Solve a^T x = b with a factorised a; b (length n) is overwritten with x. */
+void bm_lu_solve_transposed(const double *lu, const int *piv, int n, double *b);
+
 #endif

@@ -14,7 +14,7 @@ _ERRORS = {
     -1: "the holonomic constraints are singular in the dependent coordinates here",
     -2: "projection onto the holonomic constraints did not converge",
     -3: "the constraints are singular in the dependent speeds here",
-    -4: "the constrained mass matrix is singular here",
+    -4: "the reduced mass matrix is singular here",
     -5: "NaN or infinity in the state or the result",
 }
 
