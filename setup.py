@@ -17,7 +17,8 @@ EXTENSIONS = {
     "whipple_toroidal": Extension(
         "bikemodels._native.whipple_toroidal",
         sources=["generated/whipple_toroidal_ext.pyx", "generated/whipple_toroidal.c",
-                 f"{NATIVE}/bm_linalg.c", f"{NATIVE}/bm_constrained.c"],
+                 f"{NATIVE}/bm_linalg.c", f"{NATIVE}/bm_constrained.c",
+                 f"{NATIVE}/bm_integrate.c"],
         include_dirs=["generated", NATIVE, numpy.get_include()],
         extra_compile_args=COMPILE_ARGS,
     ),

@@ -152,19 +152,32 @@ class Whipple:
 
     def simulate(self, duration: float, q0=None, u0=None, *, speed: float = 5.0,
                  roll: float = 0.0, steer: float = 0.0, roll_rate: float = 0.0,
-                 steer_rate: float = 0.0, r=None, t_eval=None, method: str = "DOP853",
+                 steer_rate: float = 0.0, r=None, t_eval=None, method: str = "native",
                  rtol: float = 1e-10, atol: float = 1e-12) -> "Simulation":
-        """Integrate the full nonlinear model (native right-hand side, scipy integrator)."""
-        from scipy.integrate import solve_ivp
+        """Integrate the full nonlinear model.
 
+        ``method="native"`` runs the compiled Dormand-Prince 5(4) integrator
+        (no Python per step); any ``scipy.integrate.solve_ivp`` method name
+        drives the same native right-hand side from scipy instead. Output at
+        ``t_eval`` (default: every 10 ms).
+        """
         if not (np.isfinite(duration) and duration > 0):
             raise BikemodelsError(f"duration must be a positive number of seconds, got {duration}")
         if q0 is None or u0 is None:
             q0, u0 = self.upright_state(speed, roll, steer, roll_rate, steer_rate)
-        f = self.ode_function(r, q_guess=q0)
         y0 = self.reduced_state(q0, u0)
+        if t_eval is None:
+            t_eval = np.linspace(0.0, duration, int(round(duration * 100)) + 1)
+        t_eval = np.asarray(t_eval, dtype=float)
+        if method == "native":
+            y, info = self.native.integrate(y0, t_eval, self.p, r, q_guess=q0,
+                                            rtol=rtol, atol=atol)
+            return Simulation(self, t_eval, y, r, q0, info["evaluations"])
+        from scipy.integrate import solve_ivp
+
+        f = self.ode_function(r, q_guess=q0)
         sol = solve_ivp(f, (0.0, duration), y0, method=method, rtol=rtol, atol=atol,
-                        t_eval=t_eval, dense_output=False)
+                        t_eval=t_eval)
         if sol.status < 0:
             raise BikemodelsError(f"integration failed: {sol.message}")
         return Simulation(self, sol.t, sol.y.T, r, q0, f.calls)

@@ -120,3 +120,28 @@ def test_wheel_plane_horizontal_is_reported_not_nan():
     q[4] = np.pi / 2
     with pytest.raises(NativeModelError):
         bike.native.project(q, bike.p)
+
+
+def test_native_integrator_matches_scipy_at_tight_tolerance():
+    """The compiled Dormand-Prince 5(4) agrees with scipy's DOP853 (a different method)."""
+    bike = Whipple().with_crowns(**CROWNED)
+    t = np.linspace(0.0, 3.0, 61)
+    native = bike.simulate(3.0, speed=5.0, roll=0.05, roll_rate=0.3, t_eval=t, rtol=1e-11,
+                           atol=1e-13)
+    scipy_run = bike.simulate(3.0, speed=5.0, roll=0.05, roll_rate=0.3, t_eval=t,
+                              method="DOP853", rtol=1e-13, atol=1e-14)
+    assert np.abs(native.y - scipy_run.y).max() < 1e-8
+    energy = native.energy()
+    assert np.abs(energy - energy[0]).max() / abs(energy[0]) < 1e-9
+
+
+def test_native_integrator_rejects_bad_requests():
+    bike = Whipple()
+    q, u = bike.upright_state(5.0)
+    y = bike.reduced_state(q, u)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        bike.native.integrate(y, [0.0, 1.0, 0.5], bike.p, q_guess=q)
+    with pytest.raises(ValueError, match="rtol"):
+        bike.native.integrate(y, [0.0, 1.0], bike.p, q_guess=q, rtol=0.0)
+    with pytest.raises(NativeModelError, match="maximum number of steps"):
+        bike.native.integrate(y, [0.0, 1.0], bike.p, q_guess=q, max_steps=3)

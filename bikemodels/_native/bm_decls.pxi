@@ -25,3 +25,13 @@ cdef extern from "bm_constrained.h" nogil:
                             double *q_full, double *u_full, double *ydot, double *lam,
                             double tol, int maxit)
 
+
+cdef extern from "bm_integrate.h" nogil:
+    ctypedef struct bm_integration_stats:
+        long steps, rejected, evaluations
+        int status
+        double t_failed
+    int bm_integrate(bm_work *w, const double *y0, const double *t_eval, int n_eval,
+                     const double *r, const double *p, double *q_full, double rtol,
+                     double atol, long max_steps, double proj_tol, double *out,
+                     bm_integration_stats *stats)

@@ -16,6 +16,8 @@ _ERRORS = {
     -3: "the constraints are singular in the dependent speeds here",
     -4: "the reduced mass matrix is singular here",
     -5: "NaN or infinity in the state or the result",
+    -10: "the step size fell below the resolution of the time (stiff or singular motion)",
+    -11: "the maximum number of steps was reached",
 }
 
 
@@ -192,6 +194,41 @@ cdef class NativeModel:
         if single:
             return ydot[0], qa[0], ua[0], lam[0]
         return ydot, qa, ua, lam
+
+    def integrate(self, y0, t_eval, p, r=None, q_guess=None, double rtol=1e-10,
+                  double atol=1e-12, long max_steps=10_000_000, double tol=1e-13):
+        """Integrate the reduced ODE natively (Dormand-Prince 5(4), dense output).
+
+        Returns (Y at each t_eval, stats dict). t_eval must increase; it
+        starts at the initial time.
+        """
+        cdef int ny = self.work.n_iq + self.work.n_iu
+        cdef double[::1] yv = _vector(y0, ny, "y0")
+        times = np.ascontiguousarray(t_eval, dtype=np.float64)
+        if times.ndim != 1 or times.shape[0] < 2:
+            raise ValueError("t_eval must be a 1-D array of at least two times")
+        if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+            raise ValueError("t_eval must be finite and strictly increasing")
+        if not (rtol > 0 and atol > 0):
+            raise ValueError(f"rtol and atol must be positive, got {rtol}, {atol}")
+        cdef double[::1] tv = times
+        cdef double[::1] pv = _vector(p, _MODEL.n_p, "p")
+        cdef double[::1] rv = _vector(np.zeros(_MODEL.n_r) if r is None else r, _MODEL.n_r, "r")
+        qa = np.array(_vector(np.zeros(_MODEL.n) if q_guess is None else q_guess,
+                              _MODEL.n, "q_guess"))
+        cdef double[::1] qv = qa
+        out = np.empty((times.shape[0], ny))
+        cdef double[:, ::1] ov = out
+        cdef bm_integration_stats stats
+        cdef int status, count = times.shape[0]
+        with nogil:
+            status = bm_integrate(self.work, &yv[0], &tv[0], count, &rv[0], &pv[0], &qv[0],
+                                  rtol, atol, max_steps, tol, &ov[0, 0], &stats)
+        info = {"steps": stats.steps, "rejected": stats.rejected,
+                "evaluations": stats.evaluations}
+        if status < 0:
+            _check(status, f"integration at t = {stats.t_failed}")
+        return out, info
 
     def ode_function(self, p, r=None, q_guess=None, double tol=1e-13, int maxit=50):
         """A fast ``f(t, y)`` for scipy.integrate, parameters bound."""
