@@ -42,55 +42,78 @@ class ReducedLinearSystem:
     multipliers: np.ndarray  # lam0: constraint forces in the steady motion
 
 
-def _blocks(manifest, raw):
-    spec = manifest["functions"]["linear"]
-    out = {}
-    for block in spec["blocks"]:
-        size = int(np.prod(block["shape"]))
-        out[block["name"]] = raw[block["offset"]:block["offset"] + size].reshape(block["shape"])
-    return out
+class LinearLayout:
+    """Where each block sits in the raw ``linear`` output, and the partition."""
+
+    def __init__(self, manifest):
+        sizes = manifest["sizes"]
+        self.n, self.m, self.n_hol = sizes["n_q"], sizes["n_constraints"], sizes["n_hol"]
+        self.dep_q, self.dep_u = manifest["dependent_coordinates"], manifest["dependent_speeds"]
+        self.ind_q = [i for i in range(self.n) if i not in self.dep_q]
+        self.ind_u = [i for i in range(self.n) if i not in self.dep_u]
+        blocks = {b["name"]: b for b in manifest["functions"]["linear"]["blocks"]}
+        self.slices = {name: (slice(b["offset"], b["offset"] + int(np.prod(b["shape"]))),
+                              tuple(b["shape"])) for name, b in blocks.items()}
+        # The n blocks dA/dq_j are emitted back to back: one (n, m, n) view.
+        first = blocks["constraint_dq0"]["offset"]
+        self.dA = slice(first, first + self.n * self.m * self.n)
+
+    def block(self, raw, name):
+        where, shape = self.slices[name]
+        return raw[where].reshape(shape)
+
+
+_LAYOUTS = {}
+
+
+def layout(manifest) -> LinearLayout:
+    key = (manifest["model"], manifest["source_hash"])
+    if key not in _LAYOUTS:
+        _LAYOUTS[key] = LinearLayout(manifest)
+    return _LAYOUTS[key]
 
 
 def reduce_linear(manifest, raw) -> ReducedLinearSystem:
     """Reduce the raw output of a model's generated ``linear`` function."""
-    sizes = manifest["sizes"]
-    n, m, n_hol = sizes["n_q"], sizes["n_constraints"], sizes["n_hol"]
-    dep_q, dep_u = manifest["dependent_coordinates"], manifest["dependent_speeds"]
-    ind_q = [i for i in range(n) if i not in dep_q]
-    ind_u = [i for i in range(n) if i not in dep_u]
-    b = _blocks(manifest, raw)
-    M0, F0, A0 = b["mass_matrix"], b["forcing"].ravel(), b["constraint_matrix"]
-    F_q, F_u, F_r, u0 = b["forcing_dq"], b["forcing_du"], b["forcing_dr"], b["u0"].ravel()
-    dA = [b[f"constraint_dq{j}"] for j in range(n)]
+    lay = layout(manifest)
+    n, m, n_hol = lay.n, lay.m, lay.n_hol
+    dep_q, dep_u, ind_q, ind_u = lay.dep_q, lay.dep_u, lay.ind_q, lay.ind_u
+    M0, A0 = lay.block(raw, "mass_matrix"), lay.block(raw, "constraint_matrix")
+    F0, u0 = lay.block(raw, "forcing").ravel(), lay.block(raw, "u0").ravel()
+    F_q, F_u, F_r = (lay.block(raw, k) for k in ("forcing_dq", "forcing_du", "forcing_dr"))
+    dA = raw[lay.dA].reshape(n, m, n)  # dA[j] = dA/dq_j
 
-    # Steady motion: A0^T lam0 = -F0 must be solvable (u0' = 0).
-    lam0, *_ = np.linalg.lstsq(A0.T, -F0, rcond=None)
+    # Steady motion: A0^T lam0 = -F0 must hold in every row (u0' = 0); the
+    # dependent rows determine lam0, the others check it.
+    A_dep = A0[:, dep_u]
+    lam0 = np.linalg.solve(A_dep.T, -F0[dep_u])
     residual = np.abs(A0.T @ lam0 + F0).max()
     if residual > 1e-9 * max(1.0, np.abs(F0).max()):
         raise BikemodelsError(f"the linearisation point is not a steady motion "
                               f"(force residual {residual:.3g})")
-    G = np.column_stack([dA[j].T @ lam0 for j in range(n)])
-    B = np.column_stack([dA[j] @ u0 for j in range(n)])
+    G = np.einsum("jki,k->ij", dA, lam0)  # G[:, j] = dA_j^T lam0
+    B = np.einsum("jkl,l->kj", dA, u0)  # B[:, j] = dA_j u0
 
-    H0 = A0[:n_hol]
     T = np.zeros((n, len(ind_q)))
     T[ind_q, np.arange(len(ind_q))] = 1.0
     if n_hol:
+        H0 = A0[:n_hol]
         T[dep_q] = -np.linalg.solve(H0[:, dep_q], H0[:, ind_q])
-    A_dep = A0[:, dep_u]
     C = np.zeros((n, len(ind_u)))
     C[ind_u, np.arange(len(ind_u))] = 1.0
-    C[dep_u] = -np.linalg.solve(A_dep, A0[:, ind_u])
     E = np.zeros((n, n))
-    E[dep_u] = -np.linalg.solve(A_dep, B)
+    solved = np.linalg.solve(A_dep, np.hstack([A0[:, ind_u], B]))
+    C[dep_u] = -solved[:, :len(ind_u)]
+    E[dep_u] = -solved[:, len(ind_u):]
     D = E @ T
 
     inertial = M0 @ E - F_u
+    CT = C.T
     return ReducedLinearSystem(
-        mass=C.T @ M0 @ C,
-        damping=C.T @ inertial @ C,
-        stiffness=C.T @ (inertial @ D - (F_q + G) @ T),
-        input_matrix=C.T @ F_r,
+        mass=CT @ M0 @ C,
+        damping=CT @ inertial @ C,
+        stiffness=CT @ (inertial @ D - (F_q + G) @ T),
+        input_matrix=CT @ F_r,
         independent_coordinates=ind_q,
         independent_speeds=ind_u,
         speed_map=C,

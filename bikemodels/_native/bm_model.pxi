@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 
+
 from libc.string cimport memcpy
 
 _ERRORS = {
@@ -19,6 +20,9 @@ _ERRORS = {
     -10: "the step size fell below the resolution of the time (stiff or singular motion)",
     -11: "the maximum number of steps was reached",
 }
+
+
+_MANIFEST = json.loads(_MANIFEST_JSON)
 
 
 class NativeModelError(ValueError):
@@ -67,7 +71,7 @@ cdef class NativeModel:
         bm_work_free(self.work)
 
     def __init__(self):
-        self.manifest = json.loads(_MANIFEST_JSON)
+        self.manifest = _MANIFEST  # parsed once per process; treat as read-only
 
     @property
     def n(self):
