@@ -103,6 +103,17 @@ class Whipple:
         g = self.parameters.g
         return LinearMatrices(M=M, C1=C_at_1, K0=K_at_0 / g, K2=K_at_1 - K_at_0, g=g)
 
+    def stability(self, speeds=None):
+        """Eigenvalues, labelled modes, weave/capsize speeds and stable ranges.
+
+        See :func:`bikemodels.stability.analyse`; ``speeds`` defaults to
+        0-10 m/s in 1 cm/s steps.
+        """
+        from . import stability
+
+        m = self.linear_matrices()
+        return stability.analyse(m.M, m.C1, m.K0, m.K2, m.g, speeds)
+
     # -- nonlinear model -------------------------------------------------
     def upright_state(self, speed: float, roll: float = 0.0, steer: float = 0.0,
                       roll_rate: float = 0.0, steer_rate: float = 0.0):

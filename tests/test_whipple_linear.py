@@ -104,3 +104,30 @@ def test_steady_motion_loads_balance_weight():
     # Static front load from the moment balance about the rear contact.
     moment = p.mB * p.xB + p.mH * p.xH + p.mF * p.w
     assert -lam[1] == pytest.approx(moment * p.g / p.w, rel=1e-12)
+
+
+def test_benchmark_characteristic_speeds():
+    result = Whipple().stability(np.linspace(0.0, 10.0, 1001))
+    assert result.weave_speed == pytest.approx(published.characteristic("weave_speed"), abs=1e-9)
+    assert result.capsize_speed == pytest.approx(published.characteristic("capsize_speed"), abs=1e-9)
+    assert result.double_root_speed == pytest.approx(
+        published.characteristic("double_root_speed"), abs=1e-9)
+
+
+def test_rear_crown_makes_weave_less_and_capsize_more_stable():
+    """The crowned-wheel paper: rear crown 0.3 m on the benchmark, front a disc (knife edge)."""
+    speeds = np.linspace(0.0, 15.0, 1501)
+    knife = Whipple().stability(speeds)
+    crowned = Whipple().with_crowns(rear=0.3).stability(speeds)
+    assert crowned.weave_speed > knife.weave_speed + 0.5  # 4.29 -> 5.05 m/s
+    assert crowned.capsize_speed is None or crowned.capsize_speed > knife.capsize_speed
+    # Weave less stable: its real part is larger; capsize: smaller -- over
+    # the speeds where the modes decide stability (here from 2.6 m/s on;
+    # below, both are far from stable and the curves cross).
+    both = slice(np.searchsorted(speeds, 3.0), None)
+    weave_k = knife.mode_values("weave")[both, 0].real
+    weave_c = crowned.mode_values("weave")[both, 0].real
+    assert np.all(weave_c > weave_k)
+    capsize_k = knife.mode_values("capsize")[both, 0].real
+    capsize_c = crowned.mode_values("capsize")[both, 0].real
+    assert np.all(capsize_c < capsize_k)
