@@ -1,0 +1,81 @@
+"""Figures of stability results, in the convention of Meijaard et al. (2007)
+figure 3 and BicycleParameters: eigenvalues against forward speed, real
+parts solid, imaginary parts dashed, one colour per mode, the self-stable
+speed range shaded."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .errors import BikemodelsError
+
+#: Colour per mode (matplotlib's default cycle, so it prints and projects well).
+MODE_COLOURS = {"weave": "tab:blue", "capsize": "tab:red", "caster": "tab:green",
+                "other": "tab:gray"}
+FORMATS = (".png", ".pdf", ".svg")
+
+
+def plot_eigenvalues(result, path, title=None, *, ylim=None):
+    """Write the eigenvalue-versus-speed figure of a ``StabilityResult``.
+
+    The format follows the extension of ``path`` (.png, .pdf or .svg).
+    Imaginary parts are drawn only where non-zero, positive branch only (the
+    conjugate is its mirror). ``ylim`` = (lo, hi) overrides the automatic
+    vertical range. Returns ``path`` as a ``pathlib.Path``.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in FORMATS:
+        raise BikemodelsError(f"{path}: unsupported figure format {path.suffix!r}, "
+                              f"use one of {', '.join(FORMATS)}")
+    # Agg before pyplot: no display needed, and importing this module does
+    # not pick a backend for the caller
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    v = np.asarray(result.speeds, dtype=float)
+    fig, ax = plt.subplots(figsize=(7.0, 4.8), constrained_layout=True)
+    try:
+        _draw(ax, result, v)
+        if ylim is not None:
+            ax.set_ylim(*ylim)
+        ax.set_xlim(v[0], v[-1])
+        ax.set_xlabel("speed v [m/s]")
+        ax.set_ylabel("eigenvalue [1/s]")
+        if title:
+            ax.set_title(title)
+        ax.legend(loc="best", fontsize="small", framealpha=0.9)
+        fig.savefig(path, dpi=150)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def _draw(ax, result, v):
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    for k, (lo, hi) in enumerate(result.stable_ranges):
+        ax.axvspan(lo, hi, color="0.85", zorder=0,
+                   label="self-stable" if k == 0 else None)
+    for mode, colour in MODE_COLOURS.items():
+        if not (np.asarray(result.modes) == mode).any():
+            continue
+        vals = result.mode_values(mode)
+        for j in range(vals.shape[1]):
+            ax.plot(v, vals[:, j].real, color=colour, linestyle="-", linewidth=1.6,
+                    label=f"{mode} (real)" if j == 0 else None)
+        imag = vals[:, 0].imag
+        # oscillatory where imag > 0; keep the neighbouring zeros so the
+        # dashed curve starts on the axis at the double root
+        keep = imag > 0.0
+        keep[:-1] |= keep[1:].copy()
+        keep[1:] |= (imag[:-1] > 0.0)
+        imag = np.where(keep, imag, np.nan)
+        if np.isfinite(imag).any():
+            ax.plot(v, imag, color=colour, linestyle="--", linewidth=1.4,
+                    label=f"{mode} (imaginary)")
+    for name, speed in (("$v_w$", result.weave_speed), ("$v_c$", result.capsize_speed)):
+        if speed is not None:
+            ax.axvline(speed, color="0.4", linestyle=":", linewidth=1.0)
+            ax.annotate(name, (speed, 1.0), xycoords=("data", "axes fraction"),
+                        xytext=(2, -12), textcoords="offset points", color="0.3")
