@@ -28,27 +28,23 @@ def plot_eigenvalues(result, path, title=None, *, ylim=None):
     if path.suffix.lower() not in FORMATS:
         raise BikemodelsError(f"{path}: unsupported figure format {path.suffix!r}, "
                               f"use one of {', '.join(FORMATS)}")
-    # Agg before pyplot: no display needed, and importing this module does
-    # not pick a backend for the caller
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # A bare Figure (no pyplot): needs no display and leaves the caller's
+    # backend and open figures alone.
+    from matplotlib.figure import Figure
 
     v = np.asarray(result.speeds, dtype=float)
-    fig, ax = plt.subplots(figsize=(7.0, 4.8), constrained_layout=True)
-    try:
-        _draw(ax, result, v)
-        if ylim is not None:
-            ax.set_ylim(*ylim)
-        ax.set_xlim(v[0], v[-1])
-        ax.set_xlabel("speed v [m/s]")
-        ax.set_ylabel("eigenvalue [1/s]")
-        if title:
-            ax.set_title(title)
-        ax.legend(loc="best", fontsize="small", framealpha=0.9)
-        fig.savefig(path, dpi=150)
-    finally:
-        plt.close(fig)
+    fig = Figure(figsize=(7.0, 4.8), constrained_layout=True)
+    ax = fig.subplots()
+    _draw(ax, result, v)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    ax.set_xlim(v[0], v[-1])
+    ax.set_xlabel("speed v [m/s]")
+    ax.set_ylabel("eigenvalue [1/s]")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="best", fontsize="small", framealpha=0.9)
+    fig.savefig(path, dpi=150)
     return path
 
 
