@@ -1,0 +1,133 @@
+"""Benchmark: Magic Formula Fx0 at 1e6 (kappa, Fz) points.
+
+Run standalone: ``PYTHONPATH=. .venv/bin/python bench/bench_tyre.py``.
+
+Compares, in one process and on the same points (the shipped bicycle tyre):
+  library   bikemodels.tyre.MagicFormula.fx0 (input checks, all MF 5.2 terms)
+  numpy     a plain, straightforward numpy transcription of eqs. 4.E9-4.E18
+  lambdify  sympy.lambdify of codegen/tyre_mf.py's expression (numpy backend)
+  C         that expression printed as C99 and compiled (what a generated
+            model runs), called once per point through a C loop
+and prints the best of a few repeats, the ratios and the largest differences.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import platform
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:  # codegen/ is not installed (as bench/common.py does)
+    sys.path.append(str(ROOT))
+
+from bikemodels.tyre import MagicFormula, load_bicycle_tyre  # noqa: E402
+
+N = 1_000_000
+REPEATS = 5
+
+
+def plain_numpy_fx0(kappa, fz, c):
+    """Eqs. 4.E9-4.E18 (MF 5.2, gamma = 0), nothing else."""
+    fz0 = c["LFZO"] * c["FNOMIN"]
+    dfz = (fz - fz0) / fz0
+    cx = c["PCX1"] * c["LCX"]
+    dx = (c["PDX1"] + c["PDX2"] * dfz) * c["LMUX"] * fz
+    kxk = fz * (c["PKX1"] + c["PKX2"] * dfz) * np.exp(c["PKX3"] * dfz) * c["LKX"]
+    bx = kxk / (cx * dx + 1e-9)
+    shx = (c["PHX1"] + c["PHX2"] * dfz) * c["LHX"]
+    svx = fz * (c["PVX1"] + c["PVX2"] * dfz) * c["LVX"] * c["LMUX"]
+    kx = kappa + shx
+    ex = np.minimum((c["PEX1"] + c["PEX2"] * dfz + c["PEX3"] * dfz ** 2)
+                    * (1 - c["PEX4"] * np.sign(kx)) * c["LEX"], 1.0)
+    bk = bx * kx
+    return dx * np.sin(cx * np.arctan(bk - ex * (bk - np.arctan(bk)))) + svx
+
+
+def best_time(function, repeats=REPEATS):
+    times, result = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = function()
+        times.append(time.perf_counter() - start)
+    return min(times), result
+
+
+def compiled_c(expression, kappa_symbol, fz_symbol):
+    """Compile the expression into a C loop; None if no compiler is available."""
+    import sympy as sm
+
+    body = sm.ccode(expression)
+    source = (
+        "#include <math.h>\n"
+        f"static double fx0(double {kappa_symbol}, double {fz_symbol}) {{ return {body}; }}\n"
+        "void fx0_many(const double *k, const double *f, double *out, long n) {\n"
+        "    for (long i = 0; i < n; ++i) out[i] = fx0(k[i], f[i]);\n}\n")
+    folder = Path(tempfile.mkdtemp(prefix="bench_tyre_"))
+    (folder / "fx0.c").write_text(source)
+    compiler = (sysconfig.get_config_var("CC") or "cc").split()[0]
+    try:
+        subprocess.run([compiler, "-std=c99", "-O3", "-fno-math-errno", "-shared", "-fPIC",
+                        "-o", str(folder / "fx0.so"), str(folder / "fx0.c"), "-lm"],
+                       check=True, capture_output=True)
+    except (OSError, subprocess.CalledProcessError) as exc:
+        print(f"C: not measured ({exc})")
+        return None
+    function = ctypes.CDLL(str(folder / "fx0.so")).fx0_many
+    pointer = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    function.argtypes = [pointer, pointer, pointer, ctypes.c_long]
+    return function
+
+
+def main():
+    rng = np.random.default_rng(1)
+    kappa = rng.uniform(-1.0, 1.0, N)
+    fz = rng.uniform(50.0, 1500.0, N)
+    tyre = MagicFormula(load_bicycle_tyre())
+    c = tyre.coefficients
+
+    rows = []
+    t_lib, fx_lib = best_time(lambda: tyre.fx0(kappa, fz))
+    rows.append(("library (MagicFormula.fx0)", t_lib, 0.0))
+    t_np, fx_np = best_time(lambda: plain_numpy_fx0(kappa, fz, c))
+    rows.append(("plain numpy", t_np, np.max(np.abs(fx_np - fx_lib))))
+
+    try:
+        import sympy as sm
+
+        from codegen import tyre_mf
+
+        k, f = sm.symbols("kappa fz", real=True)
+        expression = tyre_mf.fx0_expression(k, f, c, tyre.version)
+        lambdified = sm.lambdify((k, f), expression, "numpy")
+        t_sym, fx_sym = best_time(lambda: lambdified(kappa, fz))
+        rows.append(("sympy.lambdify (codegen form)", t_sym, np.max(np.abs(fx_sym - fx_lib))))
+        native = compiled_c(expression, k, f)
+        if native is not None:
+            out = np.empty(N)
+            t_c, _ = best_time(lambda: native(kappa, fz, out, N))
+            rows.append(("generated C (codegen form)", t_c, np.max(np.abs(out - fx_lib))))
+    except ImportError as exc:
+        print(f"sympy forms not measured: {exc}")
+
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(f"Fx0 of the shipped bicycle tyre at {N:.0e} random (kappa, Fz) points, "
+          f"best of {REPEATS}")
+    print(f"machine: {os.cpu_count()} CPUs, load average {load}; python "
+          f"{platform.python_version()}, numpy {np.__version__}")
+    print(f"{'implementation':<32s}{'time [ms]':>10s}{'ns/point':>10s}{'vs numpy':>10s}"
+          f"{'max |diff| [N]':>16s}")
+    for name, seconds, diff in rows:
+        print(f"{name:<32s}{1e3 * seconds:10.1f}{1e9 * seconds / N:10.1f}"
+              f"{seconds / t_np:10.2f}{diff:16.3g}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,50 @@
+"""Vertical tyre force: a radial spring and damper that can push but never pull.
+
+    Fz = max(0, c_z * delta + d_z * delta_dot)    while delta > 0 (in contact)
+    Fz = 0                                         when delta <= 0 (lifted off)
+
+``delta`` is the radial deflection, unloaded radius minus the height of the
+wheel centre above the road. The damper alone may not pull the wheel down
+while it rebounds: the force is clipped at zero, the usual unilateral
+contact (the paper's tyre: c_z = 200 kN/m, d_z = 1 kN s/m, Maier et al. 2017
+Table 2).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError
+from ._checks import finite as _finite
+
+__all__ = ["vertical_force", "deflection"]
+
+
+def vertical_force(deflection, deflection_rate, stiffness, damping):
+    """Return ``(fz, in_contact)``, broadcast over the inputs.
+
+    ``deflection`` [m] (positive = compressed), ``deflection_rate`` [m/s],
+    ``stiffness`` [N/m] > 0, ``damping`` [N s/m] >= 0. ``fz`` [N] is >= 0;
+    ``in_contact`` is False where the wheel has lifted off (deflection <= 0),
+    and there ``fz`` is exactly 0.
+    """
+    delta = _finite("deflection", deflection)
+    rate = _finite("deflection_rate", deflection_rate)
+    k = _finite("stiffness", stiffness)
+    d = _finite("damping", damping)
+    if np.any(k <= 0.0):
+        raise ParameterError("stiffness", "vertical stiffness must be positive (N/m)")
+    if np.any(d < 0.0):
+        raise ParameterError("damping", "vertical damping must not be negative (N s/m)")
+    in_contact = delta > 0.0
+    fz = np.where(in_contact, np.maximum(k * delta + d * rate, 0.0), 0.0)
+    return fz, in_contact
+
+
+def deflection(centre_height, unloaded_radius):
+    """Radial deflection [m] of a wheel whose centre is ``centre_height`` [m]
+    above a flat road: ``R0 - h`` (negative when the wheel is in the air)."""
+    r0 = float(unloaded_radius)
+    if not (np.isfinite(r0) and r0 > 0.0):
+        raise ParameterError("unloaded_radius", f"must be a positive length, got {r0!r}")
+    return r0 - _finite("centre_height", centre_height)
+
