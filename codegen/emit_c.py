@@ -30,14 +30,17 @@ class _Printer(C99CodePrinter):
     def _print_Pow(self, expr):
         base, exp = expr.base, expr.exp
         if exp.is_Integer and 1 < abs(int(exp)) <= 4:
+            # Parenthesised whole: the Mul printer puts a Pow after "/" bare.
             product = "*".join([f"({self._print(base)})"] * abs(int(exp)))
-            return product if exp > 0 else f"1.0/({product})"
+            return f"({product})" if exp > 0 else f"(1.0/({product}))"
         if exp == -1:
-            return f"1.0/({self._print(base)})"
-        if exp == sm.Rational(1, 2):
-            return f"sqrt({self._print(base)})"
-        if exp == -sm.Rational(1, 2):
-            return f"1.0/sqrt({self._print(base)})"
+            return f"(1.0/({self._print(base)}))"
+        if exp.is_Rational and exp.q == 2 and abs(exp.p) <= 9:
+            # x^(k/2) = sqrt(x) * x^((k-1)/2): no pow() call
+            whole = (abs(exp.p) - 1) // 2
+            factors = [f"sqrt({self._print(base)})"] + [f"({self._print(base)})"] * whole
+            product = "*".join(factors)
+            return f"({product})" if exp > 0 else f"(1.0/({product}))"
         return super()._print_Pow(expr)
 
 

@@ -42,6 +42,8 @@ def test_terms_match_reference(models, seed):
     assert _rel(A, ref.constraint_matrix(q, p)) < 1e-12
     hol = bike.native.evaluate("holonomic", q, None, None, p)
     assert _rel(hol[:2], ref.holonomic(q, p)) < 1e-12
+    # The Newton projection's gradient: the holonomic rows of A are dh/dq.
+    assert _rel(hol[2:].reshape(2, n), ref.constraint_matrix(q, p)[:2]) < 1e-12
     assert _rel(bike.native.evaluate("energy", q, u, None, p), np.atleast_1d(ref.energy(q, u, p))) < 1e-12
 
 

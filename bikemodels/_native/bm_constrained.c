@@ -15,6 +15,7 @@ static int contains(const int *list, int len, int value)
 bm_work *bm_work_new(const bm_model *model)
 {
     const int n = model->n, m = model->m, h = model->n_hol, k = n + m;
+    if (n - m > BM_MAX_INDEPENDENT) return NULL;
     bm_work *w = calloc(1, sizeof(bm_work));
     if (!w) return NULL;
     w->model = model;
@@ -73,7 +74,8 @@ int bm_project(bm_work *w, double *q, const double *p, double tol, int maxit)
         md->holonomic(q, NULL, NULL, p, w->hol);
         if (!all_finite(w->hol, h + h * n)) return BM_ERR_NOT_FINITE;  /* fmax drops NaN */
         double worst = 0.0;
-        for (int i = 0; i < h; i++) worst = fmax(worst, fabs(w->hol[i]));
+        for (int i = 0; i < h; i++)
+            if (fabs(w->hol[i]) > worst) worst = fabs(w->hol[i]);
         if (worst <= tol) return it;
         if (it == maxit) break;
         /* Newton step on the dependent coordinates: (dh/dq_dep) dq = -h. */
@@ -129,56 +131,71 @@ static int partitioned_accelerations(bm_work *w, const double *q, const double *
 {
     const bm_model *md = w->model;
     const int n = md->n, m = md->m, ni = w->n_iu;
+    const int *restrict dep = md->dep_u, *restrict ind = w->ind_u;
     md->eom(q, u, r, p, w->eom);
-    const double *M = w->eom, *F = w->eom + n * n, *bias = w->eom + n * n + n;
-    double *C = w->C, *MC = w->MC, *R = w->red, *x = w->rhs;
+    const double *restrict M = w->eom, *restrict F = w->eom + n * n,
+                 *restrict bias = w->eom + n * n + n;
+    const double *restrict A = w->A;
+    /* X holds ni + 1 right-hand sides of A_dep x = b, one after another:
+     * -A[:, ind_k] (null-space basis columns), then -(dA/dt) u. */
+    double *restrict X = w->sq;
+    for (int k = 0; k < ni; k++)
+        for (int i = 0; i < m; i++) X[k * m + i] = -A[i * n + ind[k]];
+    for (int i = 0; i < m; i++) X[ni * m + i] = -bias[i];
+    bm_lu_solve_many(w->A_dep, w->piv_dep, m, X, ni + 1);
 
-    /* Null-space basis C (n x ni) and particular acceleration d (in udot). */
+    /* C (n x ni, column-major here) and the particular acceleration d. */
+    double *restrict C = w->C, *d = udot;  /* d aliases udot: no restrict */
     for (int k = 0; k < ni; k++) {
-        for (int i = 0; i < m; i++) x[i] = -w->A[i * n + w->ind_u[k]];
-        bm_lu_solve(w->A_dep, w->piv_dep, m, x);
-        for (int i = 0; i < ni; i++) C[w->ind_u[i] * ni + k] = (i == k);
-        for (int i = 0; i < m; i++) C[md->dep_u[i] * ni + k] = x[i];
+        double *col = C + k * n;
+        for (int i = 0; i < ni; i++) col[ind[i]] = (i == k);
+        for (int i = 0; i < m; i++) col[dep[i]] = X[k * m + i];
     }
-    for (int i = 0; i < m; i++) x[i] = -bias[i];
-    bm_lu_solve(w->A_dep, w->piv_dep, m, x);
-    for (int i = 0; i < ni; i++) udot[w->ind_u[i]] = 0.0;
-    for (int i = 0; i < m; i++) udot[md->dep_u[i]] = x[i];
+    for (int i = 0; i < ni; i++) d[ind[i]] = 0.0;
+    for (int i = 0; i < m; i++) d[dep[i]] = X[ni * m + i];
 
-    /* MC = M C; R = C^T M C; s = C^T (F - M d). */
-    double *s = x;
+    /* MC = M C (column-major), g = F - M d. */
+    double *restrict MC = w->MC, *restrict g = w->rhs;
     for (int i = 0; i < n; i++) {
-        double md_i = 0.0;
-        for (int k = 0; k < ni; k++) MC[i * ni + k] = 0.0;
-        for (int j = 0; j < n; j++) {
-            const double mij = M[i * n + j];
-            md_i += mij * udot[j];
-            for (int k = 0; k < ni; k++) MC[i * ni + k] += mij * C[j * ni + k];
-        }
-        w->sq[i] = F[i] - md_i;
+        const double *row = M + i * n;
+        double acc = F[i];
+        for (int j = 0; j < n; j++) acc -= row[j] * d[j];
+        g[i] = acc;
     }
+    for (int k = 0; k < ni; k++) {
+        const double *col = C + k * n;
+        for (int i = 0; i < n; i++) {
+            const double *row = M + i * n;
+            double acc = 0.0;
+            for (int j = 0; j < n; j++) acc += row[j] * col[j];
+            MC[k * n + i] = acc;
+        }
+    }
+    /* R = C^T M C (symmetric), s = C^T g. */
+    double *restrict R = w->red, s[BM_MAX_INDEPENDENT];
     for (int a = 0; a < ni; a++) {
-        double sa = 0.0;
-        for (int i = 0; i < n; i++) sa += C[i * ni + a] * w->sq[i];
-        s[a] = sa;
-        for (int b = 0; b < ni; b++) {
+        const double *ca = C + a * n;
+        double acc = 0.0;
+        for (int i = 0; i < n; i++) acc += ca[i] * g[i];
+        s[a] = acc;
+        for (int b = a; b < ni; b++) {
+            const double *mcb = MC + b * n;
             double rab = 0.0;
-            for (int i = 0; i < n; i++) rab += C[i * ni + a] * MC[i * ni + b];
-            R[a * ni + b] = rab;
+            for (int i = 0; i < n; i++) rab += ca[i] * mcb[i];
+            R[a * ni + b] = R[b * ni + a] = rab;
         }
     }
     if (bm_lu_factor(R, w->piv, ni)) return BM_ERR_SINGULAR_MASS;
     bm_lu_solve(R, w->piv, ni, s);
-    for (int i = 0; i < n; i++) {
-        double v = udot[i];
-        for (int k = 0; k < ni; k++) v += C[i * ni + k] * s[k];
-        udot[i] = v;
+    for (int k = 0; k < ni; k++) {
+        const double *col = C + k * n;
+        for (int i = 0; i < n; i++) udot[i] += col[i] * s[k];
     }
     if (lam) {  /* A_dep^T lam = (M u' - F)_dep */
         for (int i = 0; i < m; i++) {
-            const int row = md->dep_u[i];
-            double v = -F[row];
-            for (int j = 0; j < n; j++) v += M[row * n + j] * udot[j];
+            const double *row = M + dep[i] * n;
+            double v = -F[dep[i]];
+            for (int j = 0; j < n; j++) v += row[j] * udot[j];
             lam[i] = v;
         }
         bm_lu_solve_transposed(w->A_dep, w->piv_dep, m, lam);

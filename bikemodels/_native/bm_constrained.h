@@ -19,6 +19,9 @@
 #ifndef BM_CONSTRAINED_H
 #define BM_CONSTRAINED_H
 
+/* Most independent speeds a model may have (sizes a stack buffer). */
+#define BM_MAX_INDEPENDENT 64
+
 typedef void (*bm_fn)(const double *q, const double *u, const double *r,
                       const double *p, double *out);
 

@@ -1,10 +1,14 @@
 #include <math.h>
+#include <stddef.h>
 #include "bm_linalg.h"
 
 int bm_lu_factor(double *a, int *piv, int n)
 {
     double scale = 0.0;
-    for (int i = 0; i < n * n; i++) scale = fmax(scale, fabs(a[i]));
+    for (int i = 0; i < n * n; i++) {
+        const double v = fabs(a[i]);
+        if (v > scale) scale = v;  /* not fmax: a libm call per entry */
+    }
     const double tiny = 1e-300 + 1e-14 * scale;
     for (int k = 0; k < n; k++) {
         int p = k;
@@ -65,4 +69,9 @@ void bm_lu_solve_transposed(const double *lu, const int *piv, int n, double *b)
         int p = piv[k];
         if (p != k) { double t = b[k]; b[k] = b[p]; b[p] = t; }
     }
+}
+
+void bm_lu_solve_many(const double *lu, const int *piv, int n, double *b, int nrhs)
+{
+    for (int k = 0; k < nrhs; k++) bm_lu_solve(lu, piv, n, b + (size_t)k * n);
 }

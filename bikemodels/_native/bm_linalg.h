@@ -14,4 +14,7 @@ void bm_lu_solve(const double *lu, const int *piv, int n, double *b);
 /* Solve a^T x = b with a factorised a; b (length n) is overwritten with x. */
 void bm_lu_solve_transposed(const double *lu, const int *piv, int n, double *b);
 
+/* Solve for nrhs right-hand sides stored one after another (n each). */
+void bm_lu_solve_many(const double *lu, const int *piv, int n, double *b, int nrhs);
+
 #endif
