@@ -425,3 +425,15 @@ def test_unsupported_extension(tmp_path):
 def test_runtime_does_not_import_sympy():
     code = "import sys, bikemodels.parameters; assert 'sympy' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_parameter_table_matches_the_generated_model():
+    """The runtime table and the codegen model's ordered parameter list are one list."""
+    from bikemodels._native.whipple_toroidal import NativeModel
+
+    from bikemodels.parameters import PARAMETER_MEANINGS, PARAMETER_NAMES, PARAMETER_UNITS
+
+    generated = NativeModel().manifest["parameters"]
+    assert tuple(item["name"] for item in generated) == PARAMETER_NAMES
+    assert {item["name"]: item["unit"] for item in generated} == PARAMETER_UNITS
+    assert set(PARAMETER_MEANINGS) == set(PARAMETER_NAMES)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bikemodels.tyre import BICYCLE_TYRE_PATH
-from bikemodels.tyre import cli as tyre_cli
+from bikemodels.cli import main as bikemodels_main
 
 TIR_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "tir"
 VW = TIR_DIR / "chrono_mf_185_80R14.tir"
@@ -14,7 +14,7 @@ BICYCLE = BICYCLE_TYRE_PATH
 
 
 def run(capsys, *argv):
-    code = tyre_cli.main(["tyre", *map(str, argv)])
+    code = bikemodels_main(["tyre", *map(str, argv)])
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -86,12 +86,11 @@ def test_missing_and_malformed_files(capsys, tmp_path):
 
 def test_unknown_grip_is_an_argparse_error(capsys):
     with pytest.raises(SystemExit) as info:
-        tyre_cli.main(["tyre", str(BICYCLE), "--grip", "sticky"])
+        bikemodels_main(["tyre", str(BICYCLE), "--grip", "sticky"])
     assert info.value.code == 2
 
 
 def test_through_the_bikemodels_command(capsys):
-    # Needs bikemodels/cli_stability.py, which the lead engineer adds.
     from bikemodels.cli import main
 
     assert main(["tyre", str(VW), "--fz", "3800", "--kappa=-0.1", "--format", "json"]) == 0

@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import sys
 
 import numpy as np
 
@@ -132,24 +131,3 @@ def _plot(args, props, tyre, fz, kappa):
     fig.tight_layout()
     fig.savefig(args.plot)
     plt.close(fig)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    """A parser holding just the ``tyre`` subcommand (for tests and scripts)."""
-    parser = argparse.ArgumentParser(prog="bikemodels")
-    add_parser(parser.add_subparsers(dest="command", required=True))
-    return parser
-
-
-def main(argv=None) -> int:
-    """Run ``tyre`` alone, with the error handling of ``bikemodels.cli.main``."""
-    args = build_parser().parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except (BikemodelsError, OSError) as exc:
-        sys.stderr.write(f"bikemodels {args.command}: error: {exc}\n")
-        return 2
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
