@@ -2,7 +2,8 @@
 
 Each extension is compiled once, at install time. ``BIKEMODELS_ONLY`` (a
 comma-separated list of extension short names) restricts the build during
-development, e.g. ``BIKEMODELS_ONLY=eigen python setup.py build_ext --inplace``.
+development, e.g. ``BIKEMODELS_ONLY=eigen python setup.py build_ext --inplace``;
+``BIKEMODELS_MARCH_NATIVE=1`` adds ``-march=native``.
 """
 import os
 
@@ -12,6 +13,10 @@ from setuptools import Extension, setup
 
 NATIVE = "bikemodels/_native"
 COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
+# Opt-in: code for this machine's CPU (FMA, AVX). Faster, but the build then
+# runs only on CPUs like the build machine's: never for distributed wheels.
+if os.environ.get("BIKEMODELS_MARCH_NATIVE") == "1":
+    COMPILE_ARGS.append("-march=native")
 
 EXTENSIONS = {
     "whipple_toroidal": Extension(

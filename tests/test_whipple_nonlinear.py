@@ -145,3 +145,10 @@ def test_native_integrator_rejects_bad_requests():
         bike.native.integrate(y, [0.0, 1.0], bike.p, q_guess=q, rtol=0.0)
     with pytest.raises(NativeModelError, match="maximum number of steps"):
         bike.native.integrate(y, [0.0, 1.0], bike.p, q_guess=q, max_steps=3)
+
+
+def test_threaded_batch_equals_serial(crowned_run):
+    bike, sim = crowned_run
+    serial = bike.native.state_derivative(sim.y, bike.p, q_guess=sim.q[0])
+    threaded = bike.native.state_derivative(sim.y, bike.p, q_guess=sim.q[0], threads=2)
+    assert all(np.array_equal(a, b) for a, b in zip(serial, threaded))

@@ -171,10 +171,24 @@ cdef class NativeModel:
             _check(status, f"accelerations at row {bad}")
         return (udot[0], lam[0]) if single else (udot, lam)
 
-    def state_derivative(self, y, p, r=None, q_guess=None, double tol=1e-13, int maxit=50):
-        """Reduced ODE right-hand side y' for rows of y; returns (ydot, q, u, lam)."""
+    def state_derivative(self, y, p, r=None, q_guess=None, double tol=1e-13, int maxit=50,
+                         int threads=1):
+        """Reduced ODE right-hand side y' for rows of y; returns (ydot, q, u, lam).
+
+        ``threads`` > 1 splits the rows over that many threads, each with its
+        own workspace; the C loops release the GIL, so they run in parallel.
+        """
         cdef int ny = self.work.n_iq + self.work.n_iu
         ya, single = _rows(y, ny, "y")
+        if threads > 1 and ya.shape[0] >= 2 * threads:
+            from concurrent.futures import ThreadPoolExecutor
+
+            def chunk(rows):
+                return NativeModel().state_derivative(rows, p, r, q_guess, tol, maxit)
+
+            with ThreadPoolExecutor(threads) as pool:
+                parts = list(pool.map(chunk, np.array_split(ya, threads)))
+            return tuple(np.concatenate(arrays) for arrays in zip(*parts))
         cdef double[::1] pv = _vector(p, _MODEL.n_p, "p")
         cdef double[::1] rv = _vector(np.zeros(_MODEL.n_r) if r is None else r, _MODEL.n_r, "r")
         cdef Py_ssize_t rows = ya.shape[0], i
