@@ -5,7 +5,9 @@ comma-separated list of extension short names) restricts the build during
 development, e.g. ``BIKEMODELS_ONLY=eigen python setup.py build_ext --inplace``;
 ``BIKEMODELS_MARCH_NATIVE=1`` adds ``-march=native``.
 """
+import json
 import os
+from pathlib import Path
 
 import numpy
 from Cython.Build import cythonize
@@ -18,13 +20,23 @@ COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
 if os.environ.get("BIKEMODELS_MARCH_NATIVE") == "1":
     COMPILE_ARGS.append("-march=native")
 
+
+
+def model_sizes(model):
+    """Compile-time sizes for the shared solver, from the model's manifest."""
+    sizes = json.loads(Path(f"generated/{model}_manifest.json").read_text())["sizes"]
+    return [("BM_N", str(sizes["n_q"])), ("BM_M", str(sizes["n_constraints"])),
+            ("BM_NHOL", str(sizes["n_hol"]))]
+
+
 EXTENSIONS = {
     "whipple_toroidal": Extension(
         "bikemodels._native.whipple_toroidal",
         sources=["generated/whipple_toroidal_ext.pyx", "generated/whipple_toroidal.c",
-                 f"{NATIVE}/bm_linalg.c", f"{NATIVE}/bm_constrained.c",
+                 f"{NATIVE}/bm_constrained.c",
                  f"{NATIVE}/bm_integrate.c"],
         include_dirs=["generated", NATIVE, numpy.get_include()],
+        define_macros=model_sizes("whipple_toroidal"),
         extra_compile_args=COMPILE_ARGS,
     ),
     "eigen": Extension(

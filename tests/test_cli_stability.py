@@ -63,9 +63,9 @@ def test_bad_input_is_one_line_and_exit_2(capsys, argv, needle):
     assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
-def test_unknown_option_exits_2_without_traceback(tmp_path):
+def test_unknown_option_exits_2_without_traceback(tmp_path, subprocess_env):
     proc = subprocess.run([sys.executable, "-m", "bikemodels.cli", "stability", "--bogus"],
-                          capture_output=True, text=True, cwd=tmp_path)
+                          capture_output=True, text=True, cwd=tmp_path, env=subprocess_env)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "--bogus" in proc.stderr
 

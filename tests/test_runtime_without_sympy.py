@@ -14,9 +14,9 @@ print("ok", m.K0[0, 0], sim.y.shape)
 """
 
 
-def test_runtime_needs_no_sympy(tmp_path):
+def test_runtime_needs_no_sympy(tmp_path, subprocess_env):
     # cwd away from the checkout, so the installed package is what imports
     proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True,
-                          cwd=tmp_path)
+                          cwd=tmp_path, env=subprocess_env)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("ok")

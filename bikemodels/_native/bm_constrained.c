@@ -5,6 +5,19 @@
 #include "bm_constrained.h"
 #include "bm_linalg.h"
 
+/* Sizes known at compile time when the build defines BM_N, BM_M and BM_NHOL
+ * for the model it compiles this file into (setup.py reads the manifest):
+ * the small loops then unroll. Without them, sizes are read at run time. */
+#if defined(BM_N) && defined(BM_M) && defined(BM_NHOL)
+#define SIZE_N(md) (BM_N)
+#define SIZE_M(md) (BM_M)
+#define SIZE_H(md) (BM_NHOL)
+#else
+#define SIZE_N(md) ((md)->n)
+#define SIZE_M(md) ((md)->m)
+#define SIZE_H(md) ((md)->n_hol)
+#endif
+
 static int contains(const int *list, int len, int value)
 {
     for (int i = 0; i < len; i++)
@@ -16,6 +29,7 @@ bm_work *bm_work_new(const bm_model *model)
 {
     const int n = model->n, m = model->m, h = model->n_hol, k = n + m;
     if (n - m > BM_MAX_INDEPENDENT) return NULL;
+    if (n != SIZE_N(model) || m != SIZE_M(model) || h != SIZE_H(model)) return NULL;
     bm_work *w = calloc(1, sizeof(bm_work));
     if (!w) return NULL;
     w->model = model;
@@ -67,7 +81,7 @@ static int all_finite(const double *x, int len)
 int bm_project(bm_work *w, double *q, const double *p, double tol, int maxit)
 {
     const bm_model *md = w->model;
-    const int n = md->n, h = md->n_hol;
+    const int n = SIZE_N(md), h = SIZE_H(md);
     if (h == 0) return 0;
     if (!all_finite(q, n)) return BM_ERR_NOT_FINITE;
     for (int it = 0; it <= maxit; it++) {
@@ -94,7 +108,7 @@ int bm_project(bm_work *w, double *q, const double *p, double tol, int maxit)
 static int factor_constraints(bm_work *w, const double *q, const double *p)
 {
     const bm_model *md = w->model;
-    const int n = md->n, m = md->m;
+    const int n = SIZE_N(md), m = SIZE_M(md);
     md->constraints(q, NULL, NULL, p, w->A);
     if (!all_finite(w->A, m * n)) return BM_ERR_NOT_FINITE;
     for (int i = 0; i < m; i++)
@@ -106,10 +120,10 @@ static int factor_constraints(bm_work *w, const double *q, const double *p)
 static void solve_dependent_speeds(bm_work *w, double *u)
 {
     const bm_model *md = w->model;
-    const int n = md->n, m = md->m;
+    const int n = SIZE_N(md), m = SIZE_M(md);
     for (int i = 0; i < m; i++) {  /* A_dep u_dep = -A_ind u_ind */
         double s = 0.0;
-        for (int j = 0; j < w->n_iu; j++) s += w->A[i * n + w->ind_u[j]] * u[w->ind_u[j]];
+        for (int j = 0; j < n - m; j++) s += w->A[i * n + w->ind_u[j]] * u[w->ind_u[j]];
         w->rhs[i] = -s;
     }
     bm_lu_solve(w->A_dep, w->piv_dep, m, w->rhs);
@@ -121,7 +135,7 @@ int bm_dependent_speeds(bm_work *w, const double *q, double *u, const double *p)
     int status = factor_constraints(w, q, p);
     if (status < 0) return status;
     solve_dependent_speeds(w, u);
-    return all_finite(u, w->model->n) ? 0 : BM_ERR_NOT_FINITE;
+    return all_finite(u, SIZE_N(w->model)) ? 0 : BM_ERR_NOT_FINITE;
 }
 
 /* Accelerations with w->A and w->A_dep current for this q. */
@@ -130,7 +144,7 @@ static int partitioned_accelerations(bm_work *w, const double *q, const double *
                                      double *lam)
 {
     const bm_model *md = w->model;
-    const int n = md->n, m = md->m, ni = w->n_iu;
+    const int n = SIZE_N(md), m = SIZE_M(md), ni = n - m;
     const int *restrict dep = md->dep_u, *restrict ind = w->ind_u;
     md->eom(q, u, r, p, w->eom);
     const double *restrict M = w->eom, *restrict F = w->eom + n * n,
