@@ -175,25 +175,31 @@ def generate_model(name, digest, outdir: Path):
     return manifest
 
 
-def main(target="generated"):
-    if os.environ.get("PYTHONHASHSEED") != "0":
-        # sympy's internal orderings can follow string hashes: pin them.
-        os.environ["PYTHONHASHSEED"] = "0"
-        os.execv(sys.executable, [sys.executable, "-m", "codegen", target])
+def generate_all(target, models=MODELS):
+    """Write every model into ``target``, all or nothing."""
     target = Path(target)
     digest = source_hash()
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="bikemodels-gen-") as scratch:
         scratch = Path(scratch)
         (scratch / "__init__.py").write_text('"""Generated model code (see manifest files)."""\n')
-        for name in MODELS:
+        for name in models:
             t0 = time.perf_counter()
             manifest = generate_model(name, digest, scratch)
             ops = {k: v["operations"] for k, v in manifest["functions"].items()}
             print(f"{name}: {time.perf_counter() - t0:.1f} s, operations after CSE: {ops}")
+        # Only now touch the target: copy beside, then rename each into place.
         target.mkdir(exist_ok=True)
         for path in sorted(scratch.iterdir()):
             shutil.copyfile(path, target / (path.name + ".tmp"))
         for path in sorted(scratch.iterdir()):
             os.replace(target / (path.name + ".tmp"), target / path.name)
-    print(f"generated/ written in {time.perf_counter() - start:.1f} s")
+    print(f"{target}/ written in {time.perf_counter() - start:.1f} s")
+
+
+def main(target="generated"):
+    if os.environ.get("PYTHONHASHSEED") != "0":
+        # sympy's internal orderings can follow string hashes: pin them.
+        os.environ["PYTHONHASHSEED"] = "0"
+        os.execv(sys.executable, [sys.executable, "-m", "codegen", target])
+    generate_all(target)
