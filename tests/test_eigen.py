@@ -243,7 +243,7 @@ def test_quartic_multiple_roots_to_their_conditioning(roots, tol):
 
 
 def test_quartic_against_mpmath_random():
-    mp = pytest.importorskip("mpmath")
+    import mpmath as mp  # ships with sympy, a test dependency: fail, never skip
     mp.mp.dps = 40
     rng = np.random.default_rng(3)
     for _ in range(200):

@@ -131,3 +131,11 @@ def test_rear_crown_makes_weave_less_and_capsize_more_stable():
     capsize_k = knife.mode_values("capsize")[both, 0].real
     capsize_c = crowned.mode_values("capsize")[both, 0].real
     assert np.all(capsize_c < capsize_k)
+
+
+def test_contact_rolls_sideways_on_the_crown():
+    """Upright, leaning at rate w moves the rear contact sideways at rcR * w (no slip)."""
+    for rcR in (0.0, 0.1, 0.6):  # knife edge, tyre, barrel roller wider than the wheel
+        bike = Whipple().with_crowns(rear=rcR)
+        q, u = bike.upright_state(0.0, roll_rate=1.0)
+        assert u[bike.coordinate_names.index("y")] == pytest.approx(rcR, abs=1e-15)

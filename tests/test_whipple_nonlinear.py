@@ -152,3 +152,12 @@ def test_threaded_batch_equals_serial(crowned_run):
     serial = bike.native.state_derivative(sim.y, bike.p, q_guess=sim.q[0])
     threaded = bike.native.state_derivative(sim.y, bike.p, q_guess=sim.q[0], threads=2)
     assert all(np.array_equal(a, b) for a, b in zip(serial, threaded))
+
+
+def test_barrel_roller_wider_than_the_wheel_is_well_posed():
+    """A child's-bike roller (crown radius twice the wheel radius) runs and conserves energy."""
+    bike = Whipple().with_crowns(rear=0.6)  # rR = 0.3 m
+    sim = bike.simulate(2.0, speed=4.0, roll=0.02, roll_rate=0.1, rtol=1e-12, atol=1e-13)
+    energy = sim.energy()
+    assert np.abs(energy - energy[0]).max() / abs(energy[0]) < 1e-9
+    assert np.abs(sim.constraint_residuals()).max() < 1e-10
