@@ -27,7 +27,7 @@ test: install
 
 demo: install
 	mkdir -p out
-	$(BIN)/bikemodels stability --rear-crown 0.3 --speeds 0:10:0.01 --plot out/eigenvalues_rear_crown_0.3.png \
+	$(BIN)/bikemodels stability --rear-crown 0.3 --speeds 0:10:0.5 --plot out/eigenvalues_rear_crown_0.3.png \
 		| tee out/stability_rear_crown_0.3.txt
 	@echo "table: out/stability_rear_crown_0.3.txt   plot: out/eigenvalues_rear_crown_0.3.png"
 
