@@ -71,6 +71,15 @@ def constrained_terms(spec) -> ConstrainedTerms:
     return ConstrainedTerms(syms, M, F, A, bias, h, energy)
 
 
+def _small_angle(variables):
+    """sin(x) -> x, cos(x) -> 1: exact in value and first derivative at x = 0."""
+    table = {}
+    for var in variables:
+        table[sm.sin(var)] = var
+        table[sm.cos(var)] = sm.Integer(1)
+    return table
+
+
 def _first_order_at(exprs, variables, point):
     """Values and first derivatives of ``exprs`` at ``point`` (a dict).
 
@@ -81,10 +90,7 @@ def _first_order_at(exprs, variables, point):
     for var in variables:
         if point.get(var, None) != 0:
             raise ValueError(f"linearisation point must have {var} = 0")
-    small = {}
-    for var in variables:
-        small[sm.sin(var)] = var
-        small[sm.cos(var)] = sm.Integer(1)
+    small = _small_angle(variables)
     reduced = [sm.sympify(e).xreplace(small) for e in exprs]
     values = [e.xreplace(point) for e in reduced]
     derivs = [[sm.diff(e, var).xreplace(point) for var in variables] for e in reduced]
@@ -128,10 +134,7 @@ def linear_terms(spec, terms: ConstrainedTerms) -> LinearTerms:
     # Forcing: value and derivatives in q (first-order trick) and in u, r (exact).
     F = list(terms.forcing)
     F0, dF_dq_pert = _first_order_at(F, pert, point)
-    small = {}
-    for var in pert:
-        small[sm.sin(var)] = var
-        small[sm.cos(var)] = sm.Integer(1)
+    small = _small_angle(pert)
     F_at_q0 = [e.xreplace(small).xreplace(qpoint) for e in F]
     dF_du = sm.Matrix([[sm.diff(e, ui).xreplace(point) for ui in u] for e in F_at_q0])
     dF_dr = sm.Matrix([[sm.diff(e, ri).xreplace(point) for ri in r] for e in F_at_q0])
