@@ -139,3 +139,12 @@ def test_contact_rolls_sideways_on_the_crown():
         bike = Whipple().with_crowns(rear=rcR)
         q, u = bike.upright_state(0.0, roll_rate=1.0)
         assert u[bike.coordinate_names.index("y")] == pytest.approx(rcR, abs=1e-15)
+
+
+def test_roll_and_steer_torques_enter_as_meijaards_f():
+    """f = [T_phi, T_delta]: the lateral input matrix is the identity, any crowns."""
+    bike = Whipple().with_crowns(rear=0.2, front=0.1)
+    red = bike.reduced_linear_system(4.0)
+    roll, steer = bike.coordinate_names.index("roll"), bike.coordinate_names.index("steer")
+    rows = [red.independent_speeds.index(roll), red.independent_speeds.index(steer)]
+    assert np.allclose(red.input_matrix[rows][:, :2], np.eye(2), rtol=0, atol=1e-13)
