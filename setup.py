@@ -39,6 +39,12 @@ EXTENSIONS = {
         define_macros=model_sizes("whipple_toroidal"),
         extra_compile_args=COMPILE_ARGS,
     ),
+    "tyre_mf": Extension(
+        "bikemodels._native.tyre_mf",
+        sources=["generated/tyre_mf_ext.pyx", "generated/tyre_mf.c"],
+        include_dirs=["generated", NATIVE, numpy.get_include()],
+        extra_compile_args=COMPILE_ARGS,
+    ),
     "eigen": Extension(
         "bikemodels._native.eigen",
         sources=[f"{NATIVE}/eigen.pyx", f"{NATIVE}/bm_eigen.c"],

@@ -98,6 +98,11 @@ def main():
     rows.append(("library (MagicFormula.fx0)", t_lib, 0.0))
     t_np, fx_np = best_time(lambda: plain_numpy_fx0(kappa, fz, c))
     rows.append(("plain numpy", t_np, np.max(np.abs(fx_np - fx_lib))))
+    from bikemodels.tyre.native import NativeMagicFormula
+
+    generated = NativeMagicFormula(tyre)
+    t_gen, fx_gen = best_time(lambda: generated.fx0(kappa, fz))
+    rows.append(("generated/tyre_mf.c (installed)", t_gen, np.max(np.abs(fx_gen - fx_lib))))
 
     try:
         import sympy as sm

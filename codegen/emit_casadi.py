@@ -34,6 +34,7 @@ def _function_source(program):
              f'    """{program.doc}"""',
              "    sin, cos, tan, sqrt, atan, atan2, exp, log = (ca.sin, ca.cos, ca.tan, ca.sqrt,",
              "        ca.atan, ca.atan2, ca.exp, ca.log)",
+             "    Max, Min, sign, Abs = ca.fmax, ca.fmin, ca.sign, ca.fabs",
              "    pi = ca.pi"]
     for arg in program.arguments:
         lines.append(f'    {arg.name} = ca.SX.sym("{arg.name}", {len(arg.symbols)})')

@@ -50,3 +50,27 @@ def shim_source(model, banner, programs):
                                          for k, p in enumerate(programs)) + "}", "",
             'include "bm_model.pxi"', ""]
     return "\n".join(out)
+
+
+def library_shim_source(name, banner, programs):
+    """Shim of a function library: a table of its functions for bm_library.pxi."""
+    banner_py = "\n".join("# " + line.strip(" /*").rstrip() if line.strip() else "#"
+                          for line in banner.splitlines())
+    args = ", ".join(f"const double *{a}" for a in SIGNATURE_ARGS)
+    out = [banner_py, f'"""Native {name} function library (generated shim; do not edit)."""', "",
+           "ctypedef void (*bm_fn)(" + args + ", double *out) noexcept nogil", "",
+           f'cdef extern from "{name}.h" nogil:']
+    for program in programs:
+        out.append(f"    void {function_name(name, program)}({args}, double *out)")
+    out += [f"    const char {name}_manifest_json[]", "",
+            f"cdef bm_fn _TABLE[{len(programs)}]"]
+    for k, program in enumerate(programs):
+        out.append(f"_TABLE[{k}] = {function_name(name, program)}")
+    out += ["", "",
+            f"cdef void _call(int index, {args}, double *out) noexcept nogil:",
+            "    _TABLE[index](q, u, r, p, out)", "", "",
+            f'_MANIFEST_JSON = {name}_manifest_json.decode("utf-8")',
+            "_FUNCTIONS = {" + ", ".join(f'"{p.name}": ({k}, {p.size})'
+                                         for k, p in enumerate(programs)) + "}", "",
+            'include "bm_library.pxi"', ""]
+    return "\n".join(out)

@@ -24,6 +24,8 @@ from .program import Argument, Block, build_program
 
 CODEGEN_DIR = Path(__file__).resolve().parent
 MODELS = ["whipple_toroidal"]
+# Function libraries: programs without mechanics (no solver descriptor).
+LIBRARIES = ["tyre_library"]
 
 
 def source_hash() -> str:
@@ -175,7 +177,41 @@ def generate_model(name, digest, outdir: Path):
     return manifest
 
 
-def generate_all(target, models=MODELS):
+def generate_library(module_name, digest, outdir: Path):
+    module = importlib.import_module(f"codegen.{module_name}")
+    name, programs = module.NAME, module.build_programs()
+    manifest = {
+        "library": name,
+        "description": (module.__doc__ or "").strip().splitlines()[0],
+        "functions": {
+            prog.name: {
+                "doc": prog.doc,
+                "slots": {arg.name: len(arg.symbols) for arg in prog.arguments},
+                "slot_names": {arg.name: [str(s) for s in arg.symbols] for arg in prog.arguments},
+                "size": prog.size,
+                "operations": prog.operation_count(),
+                "blocks": [{"name": b.name, "offset": off, "shape": list(b.shape),
+                            "unit": b.unit, "doc": b.doc} for b, off in prog.offsets()],
+            } for prog in programs
+        },
+        "source_hash": digest,
+        "tools": {"sympy": sm.__version__, "casadi": _casadi_version()},
+    }
+    manifest_json = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
+    banner = _banner(module_name, digest)
+    files = {
+        f"{name}.h": emit_c.header_source(name, banner, programs, {}, manifest_json),
+        f"{name}.c": emit_c.source_file(name, banner, programs),
+        f"{name}_casadi.py": emit_casadi.module_source(name, banner, programs),
+        f"{name}_ext.pyx": emit_cython.library_shim_source(name, banner, programs),
+        f"{name}_manifest.json": manifest_json,
+    }
+    for filename, text in files.items():
+        (outdir / filename).write_text(text)
+    return manifest
+
+
+def generate_all(target, models=MODELS, libraries=LIBRARIES):
     """Write every model into ``target``, all or nothing."""
     target = Path(target)
     digest = source_hash()
@@ -186,6 +222,11 @@ def generate_all(target, models=MODELS):
         for name in models:
             t0 = time.perf_counter()
             manifest = generate_model(name, digest, scratch)
+            ops = {k: v["operations"] for k, v in manifest["functions"].items()}
+            print(f"{name}: {time.perf_counter() - t0:.1f} s, operations after CSE: {ops}")
+        for name in libraries:
+            t0 = time.perf_counter()
+            manifest = generate_library(name, digest, scratch)
             ops = {k: v["operations"] for k, v in manifest["functions"].items()}
             print(f"{name}: {time.perf_counter() - t0:.1f} s, operations after CSE: {ops}")
         # Only now touch the target: copy beside, then rename each into place.

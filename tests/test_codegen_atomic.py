@@ -20,6 +20,6 @@ def test_failed_generation_leaves_target_untouched(tmp_path, monkeypatch):
 
     monkeypatch.setattr(generate, "generate_model", explode)
     with pytest.raises(RuntimeError, match="derivation of whipple_toroidal failed"):
-        generate.generate_all(target, ["whipple_toroidal"])
+        generate.generate_all(target, ["whipple_toroidal"], [])
     assert sorted(p.name for p in target.iterdir()) == ["whipple_toroidal.c"]
     assert (target / "whipple_toroidal.c").read_text() == "previous output\n"
