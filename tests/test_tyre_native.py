@@ -56,3 +56,15 @@ def test_generated_functions_refuse_what_they_do_not_model():
         NativeMagicFormula(mf).fx0(-0.1, 500.0, pressure=2e5)
     with pytest.raises(BikemodelsError, match="LMUV"):
         NativeMagicFormula(mf.with_scaling(LMUV=0.5))
+
+
+def test_casadi_form_equals_the_c():
+    from bikemodels.casadi_functions import casadi_functions
+
+    mf = MagicFormula(load_bicycle_tyre())
+    native = NativeMagicFormula(mf)
+    f = casadi_functions("tyre_mf")["mf52"]
+    for kappa, fz in [(-1.0, 300.0), (-0.12, 800.0), (0.05, 20.0), (-0.3, -5.0)]:
+        got = np.array(f([kappa, fz], native.p)).ravel()
+        want = np.array([x.item() for x in native.evaluate(kappa, fz)])
+        assert np.allclose(got, want, rtol=1e-13, atol=1e-12)
