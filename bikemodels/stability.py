@@ -362,7 +362,13 @@ def _zero_in(f, a, b, fa, fb):
             return x0
         if f1 == 0.0:
             return x1
-        return brentq(f, x0, x1, xtol=1e-15, rtol=4 * _EPS, maxiter=200)
+        x = brentq(f, x0, x1, xtol=1e-15, rtol=4 * _EPS, maxiter=200)
+        # brentq also "converges" onto a jump: where two modes collide and
+        # swap labels the labelled real part is discontinuous. Only a
+        # genuine zero (the quantity small there) is a crossing.
+        if abs(f(x)) > 1e-9 * max(abs(f0), abs(f1)) + 1e-12:
+            raise ValueError("a jump, not a zero")
+        return x
 
     try:
         return sign_change(a, b, fa, fb)

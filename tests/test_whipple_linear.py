@@ -148,3 +148,26 @@ def test_roll_and_steer_torques_enter_as_meijaards_f():
     roll, steer = bike.coordinate_names.index("roll"), bike.coordinate_names.index("steer")
     rows = [red.independent_speeds.index(roll), red.independent_speeds.index(steer)]
     assert np.allclose(red.input_matrix[rows][:, :2], np.eye(2), rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("crowns", [(0.0, 0.0), (0.3, 0.0), (0.0, 0.02), (0.0, 0.05), (0.0, 0.1),
+                                    (0.05, 0.05)])
+def test_reported_crossings_are_genuine_zeros(crowns):
+    """Every critical speed is a speed where some eigenvalue's real part is zero.
+
+    With a front crown the weave pair collides with the capsize root (labels
+    swap where the labelled real part jumps): such a jump is no crossing.
+    """
+    from bikemodels import stability
+
+    bike = Whipple().with_crowns(rear=crowns[0], front=crowns[1])
+    result = bike.stability(np.linspace(0.0, 15.0, 1501))
+    m = bike.linear_matrices()
+    for crossing in result.crossings:
+        roots = stability.eigenvalues(m.M, m.C1, m.K0, m.K2, m.g, [crossing.speed])[0]
+        assert np.abs(roots.real).min() < 1e-8, crossing
+    # and stability itself, from the roots alone, agrees with the stable ranges
+    for v in np.linspace(0.05, 14.95, 60):
+        stable = stability.eigenvalues(m.M, m.C1, m.K0, m.K2, m.g, [v])[0].real.max() < 0
+        inside = any(lo < v < hi for lo, hi in result.stable_ranges)
+        assert stable == inside, v
