@@ -132,18 +132,35 @@ def _manifest(spec, programs, digest, n, m):
         "dependent_speeds": spec.dependent_speeds,
         "sizes": {"n_q": n, "n_u": n, "n_r": len(spec.inputs), "n_p": len(spec.parameters),
                   "n_hol": len(spec.holonomic), "n_constraints": m},
-        "functions": {
-            prog.name: {
-                "arguments": [arg.name for arg in prog.arguments],
-                "size": prog.size,
-                "operations": prog.operation_count(),
-                "blocks": [{"name": b.name, "offset": off, "shape": list(b.shape),
-                            "unit": b.unit, "doc": b.doc} for b, off in prog.offsets()],
-            } for prog in programs
-        },
+        "functions": {prog.name: {"arguments": [arg.name for arg in prog.arguments],
+                                  **_function_entry(prog)} for prog in programs},
         "source_hash": digest,
         "tools": {"sympy": sm.__version__, "casadi": _casadi_version()},
     }
+
+
+def _function_entry(prog):
+    """A program's manifest entry: output size, operation count, block layout."""
+    return {
+        "size": prog.size,
+        "operations": prog.operation_count(),
+        "blocks": [{"name": b.name, "offset": off, "shape": list(b.shape),
+                    "unit": b.unit, "doc": b.doc} for b, off in prog.offsets()],
+    }
+
+
+def _write_outputs(name, banner, programs, manifest, constants, shim, outdir: Path):
+    """The five files of one model or library: C, header, CasADi, shim, manifest."""
+    manifest_json = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
+    files = {
+        f"{name}.h": emit_c.header_source(name, banner, programs, constants, manifest_json),
+        f"{name}.c": emit_c.source_file(name, banner, programs),
+        f"{name}_casadi.py": emit_casadi.module_source(name, banner, programs),
+        f"{name}_ext.pyx": shim(name, banner, programs),
+        f"{name}_manifest.json": manifest_json,
+    }
+    for filename, text in files.items():
+        (outdir / filename).write_text(text)
 
 
 def _banner(model, digest):
@@ -157,23 +174,14 @@ def generate_model(name, digest, outdir: Path):
     spec = module.build()
     programs, n, m = build_programs(spec)
     manifest = _manifest(spec, programs, digest, n, m)
-    manifest_json = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
-    banner = _banner(name, digest)
     constants = {
         "N_Q": n, "N_U": n, "N_R": len(spec.inputs), "N_P": len(spec.parameters),
         "N_HOL": len(spec.holonomic), "N_CONSTRAINTS": m,
         "DEPENDENT_COORDINATES": spec.dependent_coordinates,
         "DEPENDENT_SPEEDS": spec.dependent_speeds,
     }
-    files = {
-        f"{name}.h": emit_c.header_source(name, banner, programs, constants, manifest_json),
-        f"{name}.c": emit_c.source_file(name, banner, programs),
-        f"{name}_casadi.py": emit_casadi.module_source(name, banner, programs),
-        f"{name}_ext.pyx": emit_cython.shim_source(name, banner, programs),
-        f"{name}_manifest.json": manifest_json,
-    }
-    for filename, text in files.items():
-        (outdir / filename).write_text(text)
+    _write_outputs(name, _banner(name, digest), programs, manifest, constants,
+                   emit_cython.shim_source, outdir)
     return manifest
 
 
@@ -188,26 +196,14 @@ def generate_library(module_name, digest, outdir: Path):
                 "doc": prog.doc,
                 "slots": {arg.name: len(arg.symbols) for arg in prog.arguments},
                 "slot_names": {arg.name: [str(s) for s in arg.symbols] for arg in prog.arguments},
-                "size": prog.size,
-                "operations": prog.operation_count(),
-                "blocks": [{"name": b.name, "offset": off, "shape": list(b.shape),
-                            "unit": b.unit, "doc": b.doc} for b, off in prog.offsets()],
+                **_function_entry(prog),
             } for prog in programs
         },
         "source_hash": digest,
         "tools": {"sympy": sm.__version__, "casadi": _casadi_version()},
     }
-    manifest_json = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
-    banner = _banner(module_name, digest)
-    files = {
-        f"{name}.h": emit_c.header_source(name, banner, programs, {}, manifest_json),
-        f"{name}.c": emit_c.source_file(name, banner, programs),
-        f"{name}_casadi.py": emit_casadi.module_source(name, banner, programs),
-        f"{name}_ext.pyx": emit_cython.library_shim_source(name, banner, programs),
-        f"{name}_manifest.json": manifest_json,
-    }
-    for filename, text in files.items():
-        (outdir / filename).write_text(text)
+    _write_outputs(name, _banner(module_name, digest), programs, manifest, {},
+                   emit_cython.library_shim_source, outdir)
     return manifest
 
 
