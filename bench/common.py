@@ -236,6 +236,19 @@ class Evaluator:
     label = "?"
     batch = False
 
+    def _call(self, name, *args):
+        """One generated function's flat output for one state."""
+        raise NotImplementedError
+
+    def eom(self, q, u, r, p):
+        return self._call("eom", q, u, r, p)
+
+    def constraints(self, q, p):
+        return self._call("constraints", q, p)
+
+    def holonomic(self, q, p):
+        return self._call("holonomic", q, p)
+
     def rows(self, name, Q, U, r, p):
         raise NotImplementedError
 
@@ -380,15 +393,6 @@ class PyDyEvaluator(Evaluator):
         self.f[name](*args, *views)
         return buf.copy()
 
-    def eom(self, q, u, r, p):
-        return self._call("eom", q, u, r, p)
-
-    def constraints(self, q, p):
-        return self._call("constraints", q, p)
-
-    def holonomic(self, q, p):
-        return self._call("holonomic", q, p)
-
 
 class SymengineEvaluator(Evaluator):
     """symengine Lambdify(backend="llvm", cse=True) of the same expressions."""
@@ -422,15 +426,6 @@ class SymengineEvaluator(Evaluator):
         out = np.empty_like(self.outbuf[name])
         self.f[name].unsafe_real(inp, out)
         return out
-
-    def eom(self, q, u, r, p):
-        return self._call("eom", q, u, r, p)
-
-    def constraints(self, q, p):
-        return self._call("constraints", q, p)
-
-    def holonomic(self, q, p):
-        return self._call("holonomic", q, p)
 
     def rows(self, name, Q, U, r, p):
         n = Q.shape[0]
@@ -467,15 +462,6 @@ class CasadiEvaluator(Evaluator):
             a[:] = v
         self.trigger[name][1]()
         return self.res[name].copy()
-
-    def eom(self, q, u, r, p):
-        return self._call("eom", q, u, r, p)
-
-    def constraints(self, q, p):
-        return self._call("constraints", q, p)
-
-    def holonomic(self, q, p):
-        return self._call("holonomic", q, p)
 
     def rows(self, name, Q, U, r, p):
         n = Q.shape[0]
