@@ -13,7 +13,7 @@ import numpy
 from Cython.Build import cythonize
 from setuptools import Extension, setup
 
-NATIVE = "bikemodels/_native"
+NATIVE = "src/bikemodels/_native"
 COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
 # Opt-in: code for this machine's CPU (FMA, AVX). Faster, but the build then
 # runs only on CPUs like the build machine's: never for distributed wheels.
@@ -102,8 +102,11 @@ only = [name for name in os.environ.get("BIKEMODELS_ONLY", "").split(",") if nam
 selected = [EXTENSIONS[name] for name in (only or EXTENSIONS)]
 
 setup(
-    packages=["bikemodels", "bikemodels._native", "bikemodels.tyre", "bikemodels.whipple", "bikemodels.braking", "bikemodels._generated"],
-    package_dir={"bikemodels._generated": "generated"},
+    # src layout (PyPA): Python started in the checkout imports the installed
+    # package, never this uncompiled tree; generated/ ships as bikemodels._generated.
+    packages=["bikemodels", "bikemodels._native", "bikemodels.tyre", "bikemodels.whipple",
+              "bikemodels.braking", "bikemodels._generated"],
+    package_dir={"": "src", "bikemodels._generated": "generated"},
     package_data={"bikemodels._generated": ["*.json"], "bikemodels.tyre": ["data/*.tir"],
                   "bikemodels.whipple": ["data/*.toml"],
                   "bikemodels.braking": ["data/*.toml"]},

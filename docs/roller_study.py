@@ -4,7 +4,7 @@
 
 How the roller's profile (crown radius), its inertia (mass, spin inertia)
 and the axle height relative to the centre of mass move the low-speed modes
-of the child balance bike in bikemodels/whipple/data/child_balance_bike_roller.toml.
+of the child balance bike in src/bikemodels/whipple/data/child_balance_bike_roller.toml.
 """
 import sys
 import time

@@ -6,8 +6,8 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+from tests.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "bench"
 PATH_EDIT = re.compile(r"sys\.path\.(insert|append)|PYTHONPATH=")
 
