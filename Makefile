@@ -8,7 +8,7 @@ SOURCES := pyproject.toml setup.py $(shell find src generated -type f \
 	\( -name '*.py' -o -name '*.pyx' -o -name '*.pxi' -o -name '*.c' -o -name '*.h' \
 	-o -name '*.json' -o -name '*.tir' -o -name '*.toml' -o -name '*.yaml' -o -name '*.yml' -o -name '*.txt' -o -name '*.csv' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: setup install test demo generate bench clean sundials
+.PHONY: setup install test test-slow demo generate bench clean sundials
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,9 +30,14 @@ $(VENV)/.installed: $(BIN)/python $(SOURCES) | sundials
 	$(BIN)/python -m pip install ".[test]"
 	touch $@
 
-# Tests run against the installed package (pytest's rootdir is not on sys.path).
+# Tests run against the installed package (the src layout keeps the
+# uncompiled tree off sys.path); the slowest 15 are listed. Symbolic
+# re-derivations are marked slow: `make test-slow` (CI runs it once).
 test: install
-	$(BIN)/pytest tests -q
+	$(BIN)/pytest tests -q -m "not slow" --durations=15
+
+test-slow: install
+	$(BIN)/pytest tests -q -m slow --durations=5
 
 demo: install
 	mkdir -p out

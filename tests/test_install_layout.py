@@ -1,6 +1,7 @@
 """The src layout: Python started in the checkout imports the installed,
 compiled package; the uncompiled tree, if put on sys.path by hand, names the
 cause and the cure instead of a bare "cannot import name"."""
+import os
 import shutil
 import subprocess
 import sys
@@ -11,8 +12,9 @@ from tests.paths import ROOT
 
 def test_python_started_in_the_checkout_imports_the_installed_package():
     code = "import bikemodels, bikemodels._native.eigen as e; print(bikemodels.__file__)"
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # as a user starts it
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
-                         text=True, check=True)
+                         text=True, check=True, env=env)
     installed = Path(out.stdout.strip()).parent
     assert installed != ROOT / "src" / "bikemodels"
     assert not (ROOT / "bikemodels").exists()  # nothing at the root to shadow it

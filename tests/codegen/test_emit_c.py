@@ -1,4 +1,6 @@
-"""The generated C equals a slow pure-Python evaluation of the same sympy expressions."""
+"""The generated C equals a slow pure-Python evaluation of the same sympy
+expressions. Re-derives the model in sympy: marked slow, run once in CI
+(`make test-slow`)."""
 import numpy as np
 import pytest
 
@@ -6,6 +8,7 @@ from bikemodels.whipple import Whipple
 
 from tests.oracles.reference_model import ReferenceModel, get_spec
 
+pytestmark = pytest.mark.slow
 RNG = np.random.default_rng(20070101)
 
 

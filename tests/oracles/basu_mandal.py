@@ -177,3 +177,64 @@ def basu_from_state(model, q, u, p, udot=None):
         for theirs, (ours, sign, _) in angles.items():
             out[theirs + "dd"] = sign * udot[g[ours]]
     return out
+
+
+# -- comparing a model with Table 1 -----------------------------------------
+# Published inputs that are mapped: x, y, theta, betar, betaf (all exactly 0
+# by the authors' choice, so not rounded) and these, rounded to the digits
+# published. The others are checked as consequences (z, phi from our pitch;
+# xd, yd, zd, thetad, phid, betafd from our dependent speeds); the mapped
+# inputs themselves are not, since mapping them back is an exact inverse.
+ROUNDED_INPUTS = ["psi", "psif", "psid", "betard", "psifd"]
+CHECKED_INPUTS = ["z", "phi", "xd", "yd", "zd", "thetad", "phid", "betafd"]
+MAX_RELATIVE_TOLERANCE = 1e-11
+
+
+def report(name, computed, published, tol):
+    return (f"{name}: computed {computed!r}, published {published}, "
+            f"difference {computed - float(published):.3e} > tolerance {tol:.3e} "
+            f"({agreeing_digits(computed, published):.2f} digits agree)")
+
+
+class BasuCase:
+    """A model, the benchmark parameters, our state at Table 1 completed by
+    that model's constraints, and the per-quantity tolerances.
+
+    ``model`` offers ``parameter_index``, ``coordinate_names``, ``n_u``,
+    ``ind_u``, ``project_coordinates(q, p)``, ``dependent_speeds(q, u_ind, p)``
+    and ``solve(q, u, p) -> (udot, lam)``: the symbolic reference model
+    (tests/oracles/reference_model.py) or the compiled one.
+    """
+
+    def __init__(self, model, p):
+        self.model = model
+        self.p = np.asarray(p, dtype=float)  # knife edge: rcR = rcF = 0
+        self.q, self.u = state_from_basu(self.model, self.p)
+        self.udot, self.lam = self.model.solve(self.q, self.u, self.p)
+        self.basu = basu_from_state(self.model, self.q, self.u, self.p, self.udot)
+        self._tol = None
+
+    def evaluate(self, basu_inputs):
+        q, u = state_from_basu(self.model, self.p, basu_inputs)
+        udot, _ = self.model.solve(q, u, self.p)
+        return basu_from_state(self.model, q, u, self.p, udot)
+
+    def tolerances(self):
+        """Per published quantity: 0.5 ulp + propagated input rounding."""
+        if self._tol is None:
+            names = ACCELERATIONS + CHECKED_INPUTS
+            published = {**TABLE1_INPUT, **TABLE1_OUTPUT}
+            tol = {n: 0.5 * last_digit_unit(published[n])
+                   + 8 * np.finfo(float).eps * abs(float(published[n])) for n in names}
+            base = {k: float(v) for k, v in TABLE1_INPUT.items()}
+            for name in ROUNDED_INPUTS:
+                step = 1e-6 * max(1.0, abs(base[name]))
+                plus, minus = dict(base), dict(base)
+                plus[name] += step
+                minus[name] -= step
+                hi, lo = self.evaluate(plus), self.evaluate(minus)
+                half_ulp = 0.5 * last_digit_unit(TABLE1_INPUT[name])
+                for n in names:
+                    tol[n] += abs((hi[n] - lo[n]) / (2 * step)) * half_ulp
+            self._tol = tol
+        return self._tol
