@@ -12,6 +12,19 @@ from pathlib import Path
 import numpy
 from Cython.Build import cythonize
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+JOBS = os.cpu_count() or 1
+
+
+class ParallelBuildExt(build_ext):
+    """Compile the extensions side by side (pip passes no ``-j``): the two
+    large models dominate the install time."""
+
+    def finalize_options(self):
+        super().finalize_options()
+        if not self.parallel:
+            self.parallel = JOBS
 
 NATIVE = "src/bikemodels/_native"
 COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
@@ -110,7 +123,8 @@ setup(
     package_data={"bikemodels._generated": ["*.json"], "bikemodels.tyre": ["data/*.tir"],
                   "bikemodels.whipple": ["data/*.toml"],
                   "bikemodels.braking": ["data/*.toml"]},
-    ext_modules=cythonize(selected, language_level=3, include_path=[NATIVE],
+    cmdclass={"build_ext": ParallelBuildExt},
+    ext_modules=cythonize(selected, language_level=3, include_path=[NATIVE], nthreads=JOBS,
                           build_dir="build/cython",
                           compiler_directives={"boundscheck": False, "wraparound": False,
                                                "cdivision": True}),
