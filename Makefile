@@ -47,7 +47,7 @@ generate: $(BIN)/python
 
 bench: install
 	$(BIN)/python -m pip install -q ".[bench]"
-	$(BIN)/python bench/run_all.py
+	$(BIN)/python -m bench.run_all
 
 clean:
 	rm -rf build out $(VENV) *.egg-info

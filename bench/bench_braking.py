@@ -33,7 +33,7 @@ linear solver, interleaved (wall and cost per step), and where a run's time goes
 an anti-lock controller (examples/abs_controller.c) closing the loop in the
 plant's C loop against its Python twin (examples/abs_controller.py).
 
-    .venv/bin/python bench/bench_braking.py   (after make install)
+    .venv/bin/python -m bench.bench_braking   (after make install)
 """
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-import common  # noqa: F401,E402  (makes the checkout's codegen/ importable, by path)
+from bench.installed import require_installed_package
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -349,6 +349,7 @@ def controller_loop_rows(model):
 
 
 def main():
+    require_installed_package()
     banner()
     sym, seconds = symbolic()
     print(f"symbolic terms: {'derived in %.0f s' % seconds if seconds else 'cached'}")

@@ -1,7 +1,7 @@
 """Eigenvalues of the benchmark bicycle at 10,000 speeds: native closed-form
 quartic versus numpy/LAPACK, in one process.
 
-    .venv/bin/python bench/bench_eigen.py [--speeds N] [--repeat R]
+    .venv/bin/python -m bench.bench_eigen [--speeds N] [--repeat R]
 
 Rows (best of R runs each, timeit):
   ours eigenvalues          bikemodels.whipple.stability.eigenvalues(..., vectors=False)
@@ -25,7 +25,7 @@ import timeit
 
 import numpy as np
 
-from bikemodels.whipple import stability
+from bench.installed import require_installed_package
 
 M = np.array([[80.81722, 2.31941332208709], [2.31941332208709, 0.29784188199686]])
 C1 = np.array([[0.0, 33.86641391492494], [-0.85035641456978, 1.6854039739756]])
@@ -68,6 +68,10 @@ def main(argv=None):
     ap.add_argument("--speeds", type=int, default=10_000)
     ap.add_argument("--repeat", type=int, default=15)
     args = ap.parse_args(argv)
+    require_installed_package()
+    # imported after the check, so a missing build is named with its cure
+    from bikemodels.whipple import stability
+
     speeds = np.linspace(0.0, 10.0, args.speeds)
     A = stacked_state_matrices(speeds)
 

@@ -12,7 +12,7 @@ differences and by complex step, at v = 0 and v = 1 as ours does:
 with acc = (roll'', steer''), q = (roll, steer). Also: the symbolic
 regeneration ``python -m codegen <tmp>`` timed once.
 
-    .venv/bin/python bench/bench_linear.py
+    .venv/bin/python -m bench.bench_linear
 """
 from __future__ import annotations
 
@@ -26,10 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
-from common import (ROOT, LambdifyEvaluator, NumpyReduction, banner, check_manifest_order,
-                    interleaved_best, make_case, ratio, symbolic_terms, table)
-
-from bikemodels.whipple import Whipple
+from bench.evaluators import LambdifyEvaluator
+from bench.installed import require_installed_package
+from bench.machine import banner
+from bench.paths import ROOT
+from bench.reduction import NumpyReduction
+from bench.symbolic import check_manifest_order, symbolic_terms
+from bench.tables import ratio, table
+from bench.timing import interleaved_best
+from bench.whipple_case import make_case
 
 
 def new_parameters(base):
@@ -132,6 +137,10 @@ def time_codegen():
 
 
 def main():
+    require_installed_package()
+    # imported after the check, so a missing build is named with its cure
+    from bikemodels.whipple import Whipple
+
     wall = time.perf_counter()
     banner("bench_linear: M, C1, K0, K2 for a new parameter set")
     case = make_case()

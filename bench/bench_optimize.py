@@ -9,7 +9,7 @@
    ``eigvals`` of the state matrices at the 200 speeds, critical speeds by
    sign changes on the grid, linearly interpolated), side by side.
 
-    .venv/bin/python bench/bench_optimize.py [--n 100]   (after make install)
+    .venv/bin/python -m bench.bench_optimize [--n 100]   (after make install)
 """
 from __future__ import annotations
 
@@ -21,6 +21,8 @@ import tempfile
 import time
 
 import numpy as np
+
+from bench.installed import require_installed_package
 
 COLD = """
 import time, json
@@ -60,6 +62,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100, help="grid points per crown radius")
     args = ap.parse_args(argv)
+    require_installed_package()
     # away from the checkout, so the fresh process imports the installed package
     out = subprocess.run([sys.executable, "-c", COLD], capture_output=True, text=True,
                          check=True, cwd=tempfile.gettempdir())

@@ -2,11 +2,11 @@
 evaluating the same sympy equations, side by side in one process.
 
 Every baseline evaluates the same M, F, (dA/dt)u, A, h, dh/dq expressions
-and shares one numpy reduction mirroring bm_constrained.c (see common.py),
+and shares one numpy reduction mirroring bm_constrained.c (bench/reduction.py),
 so only the evaluation technology differs. Times are the best of several
 interleaved repeats (shared, noisy machine); ratios are to ours.
 
-    .venv/bin/python bench/bench_rhs.py
+    .venv/bin/python -m bench.bench_rhs
 """
 from __future__ import annotations
 
@@ -15,16 +15,22 @@ import time
 
 import numpy as np
 
-from common import (FUNCTION_ARGS, CasadiEvaluator, LambdifyEvaluator, NativeEvaluator,
-                    NumpyReduction, NumpyRHS, PyDyEvaluator, SymengineEvaluator, banner,
-                    check_manifest_order, interleaved_best, make_case, random_states, ratio,
-                    symbolic_terms, table, timed_rounds)
+from bench.evaluators import (CasadiEvaluator, LambdifyEvaluator, NativeEvaluator, PyDyEvaluator,
+                              SymengineEvaluator)
+from bench.installed import require_installed_package
+from bench.machine import banner
+from bench.reduction import NumpyReduction, NumpyRHS
+from bench.symbolic import FUNCTION_ARGS, check_manifest_order, symbolic_terms
+from bench.tables import ratio, table
+from bench.timing import interleaved_best, timed_rounds
+from bench.whipple_case import make_case, random_states
 
 BATCH = 100_000
 CHUNK = 10_000  # states per numpy batch (bounds the memory of lambdify's temporaries)
 
 
 def main():
+    require_installed_package()
     wall = time.perf_counter()
     banner("bench_rhs: reduced ODE right-hand side, ours vs the same equations elsewhere")
     case = make_case()

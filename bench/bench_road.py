@@ -9,18 +9,23 @@ table lookups per evaluation (lookup_arguments plus two Hermite pieces
 found by bisection). The zero profile is checked to give bit-identical
 derivatives.
 
-    .venv/bin/python bench/bench_road.py
+    .venv/bin/python -m bench.bench_road
 """
 from __future__ import annotations
 
 import numpy as np
 
-from common import banner, interleaved_best, ratio
-
-from bikemodels import braking  # noqa: E402
+from bench.installed import require_installed_package
+from bench.machine import banner
+from bench.tables import ratio
+from bench.timing import interleaved_best
 
 
 def main():
+    require_installed_package()
+    # imported after the check, so a missing build is named with its cure
+    from bikemodels import braking
+
     banner("bench_road: braking right-hand side, no road profile vs a flat one vs a bump")
     bump = braking.bump(0.02, 3.0, 2.0)
     models = {

@@ -5,7 +5,7 @@ scipy's RK45, DOP853 and LSODA each driven by (a) the sympy-lambdify RHS
 RHS (bike.ode_function), and (c) our compiled Dormand-Prince 5(4)
 integrator. All runs are checked to agree at the end state.
 
-    .venv/bin/python bench/bench_simulation.py
+    .venv/bin/python -m bench.bench_simulation
 """
 from __future__ import annotations
 
@@ -14,14 +14,20 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from common import (LambdifyEvaluator, NumpyReduction, NumpyRHS, banner, check_manifest_order,
-                    make_case, ratio, symbolic_terms, table)
+from bench.evaluators import LambdifyEvaluator
+from bench.installed import require_installed_package
+from bench.machine import banner
+from bench.reduction import NumpyReduction, NumpyRHS
+from bench.symbolic import check_manifest_order, symbolic_terms
+from bench.tables import ratio, table
+from bench.whipple_case import make_case
 
 DURATION, RTOL, ATOL = 10.0, 1e-10, 1e-12
 METHODS = ("RK45", "DOP853", "LSODA")
 
 
 def main():
+    require_installed_package()
     wall = time.perf_counter()
     banner(f"bench_simulation: {DURATION:.0f} s of nonlinear simulation, rtol {RTOL:g}, "
            f"atol {ATOL:g}")

@@ -13,7 +13,7 @@ Radau at rtol 1e-12 with the exact Jacobian of the hand-written equations).
 Then the fixed-step plant (ROS2, Plant.step): cost per step on the test
 model and on the Whipple bicycle, against one right-hand side.
 
-    .venv/bin/python bench/bench_stiff.py   (after make install)
+    .venv/bin/python -m bench.bench_stiff   (after make install)
 """
 from __future__ import annotations
 
@@ -22,10 +22,12 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from common import banner, interleaved_best, ratio, table, timed_rounds  # noqa: I001
+from bench.installed import require_installed_package
+from bench.machine import banner
+from bench.tables import ratio, table
+from bench.timing import interleaved_best, timed_rounds
 
-from bikemodels._native.stiff_test import NativeModel, NativeModelError
-from bikemodels.whipple import Whipple
+# bikemodels is imported in the functions, after main() has checked it is installed.
 
 ROBERTSON = (0.04, 3e7, 1e4)
 MU = 1e3
@@ -118,6 +120,8 @@ def stiff_table(model, name, spec):
 def tolerant(rhs):
     """scipy's Newton iterations try wild states (e.g. at Van der Pol's jumps), where
     our RHS raises on non-finite values; scipy expects inf there and retries."""
+    from bikemodels._native.stiff_test import NativeModelError
+
     def f(t, y):
         try:
             return rhs(t, y)
@@ -143,6 +147,9 @@ def _count_steps(model, p, y0, t_end, rtol, atol, method):
 
 
 def plant_table():
+    from bikemodels._native.stiff_test import NativeModel
+    from bikemodels.whipple import Whipple
+
     rows = []
     whipple = Whipple().with_crowns(rear=0.3, front=0.05)
     q, u = whipple.upright_state(5.0, roll=0.05, roll_rate=0.3)
@@ -173,6 +180,9 @@ def plant_table():
 
 
 def main():
+    require_installed_package()
+    from bikemodels._native.stiff_test import NativeModel
+
     wall = time.perf_counter()
     banner("bench_stiff: compiled CVODE vs scipy Radau/BDF/LSODA on the same native RHS; "
            "fixed-step plant cost")

@@ -1,6 +1,6 @@
 """Benchmark: Magic Formula Fx0 at 1e6 (kappa, Fz) points.
 
-Run standalone: ``.venv/bin/python bench/bench_tyre.py``.
+Run standalone from the checkout root: ``.venv/bin/python -m bench.bench_tyre``.
 
 Compares, in one process and on the same points (the shipped bicycle tyre):
   library   bikemodels.tyre.MagicFormula.fx0 (input checks, all MF 5.2 terms)
@@ -31,8 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-import common  # noqa: F401  (makes the checkout's codegen/ importable; bikemodels is the installed one)
-from bikemodels.tyre import MagicFormula, load_bicycle_tyre
+from bench.installed import require_installed_package
 
 N = 1_000_000
 REPEATS = 5
@@ -95,6 +94,10 @@ def compiled_c(expression, kappa_symbol, fz_symbol, coefficients=()):
 
 
 def main():
+    require_installed_package()
+    # imported after the check, so a missing build is named with its cure
+    from bikemodels.tyre import MagicFormula, load_bicycle_tyre
+
     rng = np.random.default_rng(1)
     kappa = rng.uniform(-1.0, 1.0, N)
     fz = rng.uniform(50.0, 1500.0, N)

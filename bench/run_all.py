@@ -1,7 +1,9 @@
 """Run every bench/bench_*.py in turn, each in its own subprocess, and print their output.
 
-    .venv/bin/python bench/run_all.py            # all of them
-    .venv/bin/python bench/run_all.py rhs linear # names containing these words
+From the checkout root (each script runs as ``python -m bench.<name>`` there):
+
+    .venv/bin/python -m bench.run_all            # all of them
+    .venv/bin/python -m bench.run_all rhs linear # names containing these words
 
 A failing script does not stop the others; the exit status is non-zero if
 any failed. Each script gets ``--timeout`` seconds (default 900).
@@ -13,10 +15,10 @@ import os
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-BENCH = Path(__file__).resolve().parent
-ROOT = BENCH.parent
+from bench.paths import ROOT
+
+BENCH = ROOT / "bench"
 
 
 def main(argv=None):
@@ -37,8 +39,8 @@ def main(argv=None):
         print(f"\n{'#' * 78}\n# {script.relative_to(ROOT)}\n{'#' * 78}", flush=True)
         start = time.perf_counter()
         try:
-            status = subprocess.run([sys.executable, str(script)], cwd=ROOT, env=env,
-                                    timeout=args.timeout).returncode
+            status = subprocess.run([sys.executable, "-m", f"bench.{script.stem}"], cwd=ROOT,
+                                    env=env, timeout=args.timeout).returncode
             result = "ok" if status == 0 else f"FAILED (exit {status})"
         except subprocess.TimeoutExpired:
             status, result = -1, f"TIMED OUT after {args.timeout:.0f} s"
