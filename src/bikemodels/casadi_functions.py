@@ -9,26 +9,17 @@ SX graphs: use them for exact derivatives and optimisation, e.g.
 from __future__ import annotations
 
 import importlib
-import importlib.util
-from pathlib import Path
 
 from .errors import BikemodelsError
 
 
 def _module(model: str):
-    name = f"bikemodels._generated.{model}_casadi"
     try:
-        return importlib.import_module(name)
-    except ModuleNotFoundError:
-        pass
-    # Running from a source checkout: generated/ sits beside the package.
-    path = Path(__file__).resolve().parents[1] / "generated" / f"{model}_casadi.py"
-    if not path.exists():
-        raise BikemodelsError(f"no generated CasADi functions for model {model!r}")
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+        return importlib.import_module(f"bikemodels._generated.{model}_casadi")
+    except ModuleNotFoundError as exc:
+        if exc.name != f"bikemodels._generated.{model}_casadi":
+            raise
+        raise BikemodelsError(f"no generated CasADi functions for model {model!r}") from None
 
 
 def casadi_functions(model: str = "whipple_toroidal", names=None) -> dict:
