@@ -35,7 +35,8 @@ def add_parser(subparsers):
 
 def run(args) -> int:
     from .cli import parse_speeds
-    from .sweep import _progress_printer, parse_axes, sweep
+    from .design_space import parse_axes
+    from .sweep import _progress_printer, sweep
     from .sweep_plot import check_plot_path, plot_sweep
 
     speeds, stop = parse_speeds(args.speeds)

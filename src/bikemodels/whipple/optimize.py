@@ -40,7 +40,6 @@ returned.
 """
 from __future__ import annotations
 
-import itertools
 import math
 import re
 import time
@@ -48,8 +47,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import BikemodelsError, ParameterError
+from ..casadi_functions import linear_matrices_function
+from ..errors import BikemodelsError
 from . import hurwitz, stability
+from .design_space import check_box, grid_points, linear_matrices_batch, parse_bounds
+from .model import Whipple
 from .parameters import WhippleParameters
 
 OBJECTIVES = ("min-weave-speed", "max-stable-range", "max-margin")
@@ -149,70 +151,11 @@ class OptimizationResult:
         }
 
 
-def parse_bounds(vary) -> dict:
-    """{'rcR': (lo, hi)} from a mapping or 'NAME=LO:HI' strings."""
-    out = {}
-    items = vary.items() if isinstance(vary, dict) else (_split_vary(v) for v in vary)
-    names = WhippleParameters.benchmark().to_dict()
-    for name, (lo, hi) in items:
-        if name not in names:
-            raise ParameterError(name, f"unknown; the parameters are {', '.join(names)}")
-        if name in out:
-            raise ParameterError(name, "varied twice")
-        lo, hi = float(lo), float(hi)
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ParameterError(name, f"bounds must be finite with lower < upper, got {lo}:{hi}")
-        out[name] = (lo, hi)
-    if not out:
-        raise BikemodelsError("nothing to vary: give at least one NAME=LO:HI")
-    return out
-
-
-def _split_vary(text):
-    name, sep, rng = text.partition("=")
-    parts = rng.split(":")
-    if not sep or len(parts) != 2:
-        raise BikemodelsError(f"--vary {text!r}: use NAME=LO:HI")
-    try:
-        return name.strip(), (float(parts[0]), float(parts[1]))
-    except ValueError:
-        raise BikemodelsError(f"--vary {text!r}: bounds must be numbers") from None
-
-
-def check_box(base: WhippleParameters, bounds: dict):
-    """Refuse bounds under which the model is ill-defined, before any solve.
-
-    Every validity rule of a parameter set (positive masses and radii,
-    physical inertia, crown radius <= 100 x wheel radius, |lam| < pi/2) is a
-    convex condition in the parameters, so it holds on the whole box iff it
-    holds at every corner.
-    """
-    names = list(bounds)
-    if len(names) > 14:
-        raise BikemodelsError("at most 14 parameters can be varied at once")
-    # A designed body must be rigid (I1 + I2 >= I3); only a base set that is
-    # already measured-imperfect keeps the lenient rule of measured bicycles.
-    try:
-        base.replace(strict_inertia=True)
-        strict = True
-    except ParameterError:
-        strict = False
-    for corner in itertools.product(*(bounds[n] for n in names)):
-        try:
-            base.replace(strict_inertia=strict, **dict(zip(names, corner)))
-        except ParameterError as exc:
-            where = ", ".join(f"{n}={v:g}" for n, v in zip(names, corner))
-            raise ParameterError(exc.parameter, f"the bounds reach an ill-defined model "
-                                 f"(at {where}): {str(exc).split(': ', 1)[1]}") from None
-
-
 class _NLP:
     """The casadi problem for one objective, constraint set and parameter box."""
 
     def __init__(self, base, bounds, objective, constraints, max_iter):
         import casadi as ca
-
-        from ..casadi_functions import linear_matrices_function
 
         self.ca, self.base, self.bounds = ca, base, bounds
         self.objective, self.constraints = objective, list(constraints)
@@ -375,10 +318,7 @@ def _status(stats):
 
 def _coarse_scores(base, bounds, objective, constraints, per_axis):
     """Exact-route score (feasible first, then lower is better) on a coarse grid."""
-    from .sweep import linear_matrices_batch
-
-    axes = [np.linspace(lo, hi, per_axis) for lo, hi in bounds.values()]
-    points = np.array(list(itertools.product(*axes)), dtype=float).reshape(-1, len(bounds))
+    points = grid_points({name: np.linspace(lo, hi, per_axis) for name, (lo, hi) in bounds.items()})
     M, C1, K0, K2 = linear_matrices_batch(base, list(bounds), points)
     weave, capsize = hurwitz.critical_speeds(M, C1, K0, K2, base.g, v_max=100.0)
     feasible = np.ones(len(points), dtype=bool)
@@ -400,8 +340,6 @@ def _coarse_scores(base, bounds, objective, constraints, per_axis):
 
 def _initial_extras(nlp, x, base):
     """Starting values of the auxiliary variables at parameters x."""
-    from .model import Whipple
-
     params = base.replace(**dict(zip(nlp.names, x)))
     m = Whipple(params).linear_matrices()
     args = (m.M, m.C1, m.K0, m.K2, m.g)
@@ -488,8 +426,6 @@ def _solve_from(nlp, base, x0, obj):
 
 
 def _worst_speed(params, band, n=1001):
-    from .model import Whipple
-
     m = Whipple(params).linear_matrices()
     speeds = np.linspace(*band, n)
     real = stability.eigenvalues(m.M, m.C1, m.K0, m.K2, m.g, speeds).real.max(axis=1)
@@ -502,8 +438,6 @@ def _user_objective(obj, fval):
 
 
 def _result(nlp, base, obj, starts, start, fval, sol, bnds, check_speeds):
-    from .model import Whipple
-
     k = len(nlp.names)
     z = np.array(sol["x"]).ravel()
     # IPOPT may relax bounds by ~1e-8: report and check the point inside them

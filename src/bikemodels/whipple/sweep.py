@@ -22,9 +22,7 @@ assembled in grid order from the same deterministic computations.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import json
-import math
 import os
 import time
 from dataclasses import dataclass
@@ -33,7 +31,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import BikemodelsError
-from . import hurwitz
+from . import hurwitz, stability
+from .design_space import grid_points, linear_matrices_batch, parse_axes
 from .parameters import WhippleParameters
 
 DEFAULT_SPEEDS = np.linspace(0.0, 10.0, 201)
@@ -81,8 +80,6 @@ def evaluate_chunk(base_values: dict, names: list, points: np.ndarray, speeds: n
     always = os.environ.get(_FAULT_ALWAYS_ENV)
     if always and len(points) and points[0, 0] == float(always):
         raise RuntimeError(f"injected failure at {names[0]} = {always}")  # test hook
-    from .stability import eigenvalues
-
     base = WhippleParameters.from_dict(base_values)
     v_lo, v_hi = float(speeds[0]), float(speeds[-1])
     out = np.full((len(points), len(RESULT_COLUMNS)), np.nan, dtype=object)
@@ -93,93 +90,13 @@ def evaluate_chunk(base_values: dict, names: list, points: np.ndarray, speeds: n
     for i in range(len(points)):
         ranges = all_ranges[i]
         widest = max(ranges, key=lambda r: r[1] - r[0]) if ranges else (np.nan, np.nan)
-        ev = eigenvalues(M[i], C1[i], K0[i], K2[i], g, speeds)
+        ev = stability.eigenvalues(M[i], C1[i], K0[i], K2[i], g, speeds)
         in_range = lambda x: x if np.isfinite(x) and v_lo <= x <= v_hi else np.nan  # noqa: E731
         out[i] = [in_range(weave[i]), in_range(capsize[i]), widest[0], widest[1],
                   (widest[1] - widest[0]) if ranges else 0.0,
                   ";".join(f"{lo:.10g}:{hi:.10g}" for lo, hi in ranges),
                   float(ev.real.max())]
     return out
-
-
-_BATCH = {}
-
-
-def linear_matrices_batch(base: WhippleParameters, names, points):
-    """M, C1, K0, K2 as (n, 2, 2) arrays at every point (the box already validated).
-
-    With casadi: the generated ``linear`` program and its reduction as one
-    casadi Function, evaluated over all points in one ``map`` call (~20 us a
-    point); without: ``Whipple.linear_matrices`` point by point (~0.5 ms).
-    """
-    all_names = list(base.to_dict())
-    P = np.repeat(base.to_array()[:, None], len(points), axis=1)
-    for k, name in enumerate(names):
-        P[all_names.index(name)] = points[:, k]
-    try:
-        from ..casadi_functions import linear_matrices_function
-    except ImportError:  # pragma: no cover - casadi is optional
-        linear_matrices_function = None
-    try:
-        import casadi  # noqa: F401
-    except ImportError:
-        linear_matrices_function = None
-    if linear_matrices_function is None:
-        from .model import Whipple
-
-        mats = [Whipple(base.replace(**dict(zip(names, map(float, pt))))).linear_matrices()
-                for pt in points]
-        return tuple(np.array([getattr(m, k) for m in mats]) for k in ("M", "C1", "K0", "K2"))
-    if "f" not in _BATCH:
-        _BATCH["f"] = linear_matrices_function()
-    out = _BATCH["f"].map(len(points))(P)
-    # each output is 2 x 2n (column blocks per point, column-major inside)
-    return tuple(np.array(o).reshape(2, len(points), 2).transpose(1, 0, 2) for o in out)
-
-
-def _grid(axes: dict) -> np.ndarray:
-    return np.array(list(itertools.product(*axes.values())), dtype=float).reshape(-1, len(axes))
-
-
-def parse_axes(specs, base: WhippleParameters) -> dict:
-    """{'rcR': values} from 'NAME=LO:HI:N' strings or a mapping of arrays, checked."""
-    from .optimize import check_box
-
-    names = list(base.to_dict())
-    axes = {}
-    items = specs.items() if isinstance(specs, dict) else (_split(s) for s in specs)
-    for name, values in items:
-        if name not in names:
-            raise BikemodelsError(f"--vary {name}: unknown parameter; the parameters are "
-                                  f"{', '.join(names)}")
-        if name in axes:
-            raise BikemodelsError(f"--vary {name}: varied twice")
-        values = np.asarray(values, dtype=float).ravel()
-        if values.size < 1 or not np.isfinite(values).all():
-            raise BikemodelsError(f"--vary {name}: needs finite values")
-        axes[name] = values
-    if not axes:
-        raise BikemodelsError("nothing to vary: give at least one --vary NAME=LO:HI:N")
-    total = math.prod(len(v) for v in axes.values())
-    if total > 5_000_000:
-        raise BikemodelsError(f"the grid has {total} points; at most 5,000,000")
-    check_box(base, {n: (float(v.min()), float(v.max()))
-                     for n, v in axes.items()})
-    return axes
-
-
-def _split(text):
-    name, sep, rng = text.partition("=")
-    parts = rng.split(":")
-    if not sep or len(parts) != 3:
-        raise BikemodelsError(f"--vary {text!r}: use NAME=LO:HI:N")
-    try:
-        lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
-    except ValueError:
-        raise BikemodelsError(f"--vary {text!r}: LO, HI must be numbers and N an integer") from None
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and n >= 1) or (n > 1 and lo == hi):
-        raise BikemodelsError(f"--vary {text!r}: needs finite LO < HI and N >= 1")
-    return name.strip(), np.linspace(lo, hi, n)
 
 
 def _progress_printer(stream):
@@ -213,7 +130,7 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
     if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
         raise BikemodelsError(f"--workers must be an integer from 1 to 256, got {workers!r}")
     names = list(axes)
-    points = _grid(axes)
+    points = grid_points(axes)
     chunks = [points[i:i + chunk] for i in range(0, len(points), chunk)]
     base_values = base.to_dict()
     progress = progress or (lambda done, total: None)

@@ -1,0 +1,156 @@
+"""The box of varied parameters, shared by the sweep and the optimiser.
+
+    >>> from bikemodels.whipple.design_space import grid_points, linear_matrices_batch, parse_axes
+    >>> base = WhippleParameters.benchmark()
+    >>> axes = parse_axes(["rcR=0:0.3:31", "rcF=0:0.2:21"], base)   # checked on the whole box
+    >>> M, C1, K0, K2 = linear_matrices_batch(base, list(axes), grid_points(axes))
+
+A box is parsed from the command line's ``--vary`` (``NAME=LO:HI`` bounds for
+``optimize``, ``NAME=LO:HI:N`` grid axes for ``sweep``) or from a mapping,
+and checked once (:func:`check_box`: the model is well defined on the whole
+box) before any work starts. :func:`linear_matrices_batch` then gives
+M, C1, K0, K2 at many points of it in one call.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from ..casadi_functions import linear_matrices_function
+from ..errors import BikemodelsError, ParameterError
+from .model import Whipple
+from .parameters import PARAMETER_NAMES, WhippleParameters
+
+MAX_VARIED = 14  # parameters varied at once: check_box visits all 2**n corners
+MAX_GRID_POINTS = 5_000_000
+
+
+# -- optimize: NAME=LO:HI bounds -------------------------------------------
+def parse_bounds(vary) -> dict:
+    """{'rcR': (lo, hi)} from a mapping or 'NAME=LO:HI' strings."""
+    out = {}
+    items = vary.items() if isinstance(vary, dict) else (_split_bounds(v) for v in vary)
+    for name, (lo, hi) in items:
+        if name not in PARAMETER_NAMES:
+            raise ParameterError(name, f"unknown; the parameters are {', '.join(PARAMETER_NAMES)}")
+        if name in out:
+            raise ParameterError(name, "varied twice")
+        lo, hi = float(lo), float(hi)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ParameterError(name, f"bounds must be finite with lower < upper, got {lo}:{hi}")
+        out[name] = (lo, hi)
+    if not out:
+        raise BikemodelsError("nothing to vary: give at least one NAME=LO:HI")
+    return out
+
+
+def _split_bounds(text):
+    name, sep, rng = text.partition("=")
+    parts = rng.split(":")
+    if not sep or len(parts) != 2:
+        raise BikemodelsError(f"--vary {text!r}: use NAME=LO:HI")
+    try:
+        return name.strip(), (float(parts[0]), float(parts[1]))
+    except ValueError:
+        raise BikemodelsError(f"--vary {text!r}: bounds must be numbers") from None
+
+
+# -- sweep: NAME=LO:HI:N grid axes -----------------------------------------
+def parse_axes(specs, base: WhippleParameters) -> dict:
+    """{'rcR': values} from 'NAME=LO:HI:N' strings or a mapping of arrays, checked."""
+    axes = {}
+    items = specs.items() if isinstance(specs, dict) else (_split_axis(s) for s in specs)
+    for name, values in items:
+        if name not in PARAMETER_NAMES:
+            raise BikemodelsError(f"--vary {name}: unknown parameter; the parameters are "
+                                  f"{', '.join(PARAMETER_NAMES)}")
+        if name in axes:
+            raise BikemodelsError(f"--vary {name}: varied twice")
+        values = np.asarray(values, dtype=float).ravel()
+        if values.size < 1 or not np.isfinite(values).all():
+            raise BikemodelsError(f"--vary {name}: needs finite values")
+        axes[name] = values
+    if not axes:
+        raise BikemodelsError("nothing to vary: give at least one --vary NAME=LO:HI:N")
+    total = math.prod(len(v) for v in axes.values())
+    if total > MAX_GRID_POINTS:
+        raise BikemodelsError(f"the grid has {total} points; at most {MAX_GRID_POINTS:,}")
+    check_box(base, {n: (float(v.min()), float(v.max()))
+                     for n, v in axes.items()})
+    return axes
+
+
+def _split_axis(text):
+    name, sep, rng = text.partition("=")
+    parts = rng.split(":")
+    if not sep or len(parts) != 3:
+        raise BikemodelsError(f"--vary {text!r}: use NAME=LO:HI:N")
+    try:
+        lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise BikemodelsError(f"--vary {text!r}: LO, HI must be numbers and N an integer") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and n >= 1) or (n > 1 and lo == hi):
+        raise BikemodelsError(f"--vary {text!r}: needs finite LO < HI and N >= 1")
+    return name.strip(), np.linspace(lo, hi, n)
+
+
+def grid_points(axes: dict) -> np.ndarray:
+    """Every combination of the axes' values, (n, len(axes)), the last axis fastest."""
+    return np.array(list(itertools.product(*axes.values())), dtype=float).reshape(-1, len(axes))
+
+
+# -- the box -----------------------------------------------------------------
+def check_box(base: WhippleParameters, bounds: dict):
+    """Refuse bounds under which the model is ill-defined, before any solve.
+
+    Every validity rule of a parameter set (positive masses and radii,
+    physical inertia, crown radius <= 100 x wheel radius, |lam| < pi/2) is a
+    convex condition in the parameters, so it holds on the whole box iff it
+    holds at every corner.
+    """
+    names = list(bounds)
+    if len(names) > MAX_VARIED:
+        raise BikemodelsError(f"at most {MAX_VARIED} parameters can be varied at once")
+    # A designed body must be rigid (I1 + I2 >= I3); only a base set that is
+    # already measured-imperfect keeps the lenient rule of measured bicycles.
+    try:
+        base.replace(strict_inertia=True)
+        strict = True
+    except ParameterError:
+        strict = False
+    for corner in itertools.product(*(bounds[n] for n in names)):
+        try:
+            base.replace(strict_inertia=strict, **dict(zip(names, corner)))
+        except ParameterError as exc:
+            where = ", ".join(f"{n}={v:g}" for n, v in zip(names, corner))
+            raise ParameterError(exc.parameter, f"the bounds reach an ill-defined model "
+                                 f"(at {where}): {str(exc).split(': ', 1)[1]}") from None
+
+
+# -- M, C1, K0, K2 over many points -------------------------------------------
+_BATCH = {}  # the casadi Function, built once per process
+
+
+def linear_matrices_batch(base: WhippleParameters, names, points):
+    """M, C1, K0, K2 as (n, 2, 2) arrays at every point (the box already validated).
+
+    With casadi: the generated ``linear`` program and its reduction as one
+    casadi Function, evaluated over all points in one ``map`` call (~20 us a
+    point); without: ``Whipple.linear_matrices`` point by point (~0.5 ms).
+    """
+    try:
+        import casadi  # noqa: F401
+    except ImportError:
+        mats = [Whipple(base.replace(**dict(zip(names, map(float, pt))))).linear_matrices()
+                for pt in points]
+        return tuple(np.array([getattr(m, k) for m in mats]) for k in ("M", "C1", "K0", "K2"))
+    P = np.repeat(base.to_array()[:, None], len(points), axis=1)
+    for k, name in enumerate(names):
+        P[PARAMETER_NAMES.index(name)] = points[:, k]
+    if "f" not in _BATCH:
+        _BATCH["f"] = linear_matrices_function()
+    out = _BATCH["f"].map(len(points))(P)
+    # each output is 2 x 2n (column blocks per point, column-major inside)
+    return tuple(np.array(o).reshape(2, len(points), 2).transpose(1, 0, 2) for o in out)
