@@ -8,6 +8,7 @@ import pytest
 
 from bikemodels.whipple import Whipple, stability
 from bikemodels.whipple.sweep import sweep
+from tests.whipple.sweep_faults import FailChunkAt, KillWorkerOnce
 
 AXES = {"rcR": np.linspace(0.0, 0.6, 4), "rcF": np.linspace(0.0, 0.04, 3)}  # rollers included
 SPEEDS = np.linspace(0.0, 10.0, 201)
@@ -33,14 +34,13 @@ def test_sweep_equals_eigenvalue_route(in_process):
         assert row["max_real"] == pytest.approx(ev.real.max(), abs=1e-12)
 
 
-def test_two_worker_cluster_equals_in_process_even_when_a_worker_dies(in_process, tmp_path,
-                                                                      monkeypatch):
-    """The first chunk kills its worker process once (test hook); Dask reruns
-    it elsewhere and the table is identical to the in-process one."""
+def test_two_worker_cluster_equals_in_process_even_when_a_worker_dies(in_process, tmp_path):
+    """The first chunk kills its worker process once (an injected task); Dask
+    reruns it elsewhere and the table is identical to the in-process one."""
     marker = tmp_path / "died"
-    monkeypatch.setenv("BIKEMODELS_SWEEP_FAULT_ONCE", str(marker))
     seen = []
-    res = sweep(AXES, SPEEDS, chunk=3, workers=2, progress=lambda d, n: seen.append((d, n)))
+    res = sweep(AXES, SPEEDS, chunk=3, workers=2, progress=lambda d, n: seen.append((d, n)),
+                task=KillWorkerOnce(marker))
     assert marker.exists()  # a worker really died
     assert res.where == "local cluster of 2 workers"
     pd.testing.assert_frame_equal(res.frame, in_process.frame, check_exact=True)
@@ -74,16 +74,16 @@ def test_cli_bad_input(capsys, bad):
     assert len(out.err.strip().splitlines()) == 1, out.err
 
 
-def test_existing_scheduler_keeps_finished_chunks_when_one_always_fails(in_process, monkeypatch):
-    """--scheduler ADDRESS: the chunk at rcR = 0.6 fails on every try (test
-    hook); after its retries its rows are NaN and listed, every other row
-    equals the in-process table."""
+def test_existing_scheduler_keeps_finished_chunks_when_one_always_fails(in_process):
+    """--scheduler ADDRESS: the chunk at rcR = 0.6 fails on every try (an
+    injected task); after its retries its rows are NaN and listed, every
+    other row equals the in-process table."""
     from dask.distributed import LocalCluster
 
-    monkeypatch.setenv("BIKEMODELS_SWEEP_FAULT_ALWAYS", "0.6")
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster:
-        res = sweep(AXES, SPEEDS, chunk=3, scheduler=cluster.scheduler_address, retries=1)
+        res = sweep(AXES, SPEEDS, chunk=3, scheduler=cluster.scheduler_address, retries=1,
+                    task=FailChunkAt(0.6))
     assert res.where.startswith("scheduler ")
     assert [(lo, hi) for lo, hi, _ in res.failed] == [(9, 12)]
     assert "injected failure" in res.failed[0][2]

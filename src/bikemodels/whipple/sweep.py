@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import time
 from dataclasses import dataclass
 
@@ -39,10 +38,6 @@ DEFAULT_SPEEDS = np.linspace(0.0, 10.0, 201)
 CHUNK = 250  # grid points per task: ~0.1-0.2 s of work, small enough to spread
 RESULT_COLUMNS = ["weave_speed", "capsize_speed", "stable_low", "stable_high", "stable_width",
                   "stable_ranges", "max_real"]
-# test hooks: a worker process dies once on its first chunk; a chunk starting
-# at that value of the first varied parameter always fails
-_FAULT_ENV = "BIKEMODELS_SWEEP_FAULT_ONCE"
-_FAULT_ALWAYS_ENV = "BIKEMODELS_SWEEP_FAULT_ALWAYS"
 
 
 @dataclass
@@ -73,13 +68,6 @@ class SweepResult:
 
 def evaluate_chunk(base_values: dict, names: list, points: np.ndarray, speeds: np.ndarray):
     """Results (len(points), len(RESULT_COLUMNS)) for one chunk; also what a Dask worker runs."""
-    fault = os.environ.get(_FAULT_ENV)
-    if fault and not os.path.exists(fault):
-        open(fault, "w").close()
-        os._exit(1)  # simulate a worker dying mid-task (test hook)
-    always = os.environ.get(_FAULT_ALWAYS_ENV)
-    if always and len(points) and points[0, 0] == float(always):
-        raise RuntimeError(f"injected failure at {names[0]} = {always}")  # test hook
     base = WhippleParameters.from_dict(base_values)
     v_lo, v_hi = float(speeds[0]), float(speeds[-1])
     out = np.full((len(points), len(RESULT_COLUMNS)), np.nan, dtype=object)
@@ -112,12 +100,15 @@ def _progress_printer(stream):
 
 def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
           workers: int | None = None, scheduler: str | None = None, chunk: int = CHUNK,
-          retries: int = 3, progress=None) -> SweepResult:
+          retries: int = 3, progress=None, task=None) -> SweepResult:
     """Sweep the grid ``vary`` (name -> values, or 'NAME=LO:HI:N' strings) at ``speeds``.
 
     ``workers``: start a local Dask cluster of that many single-threaded
     worker processes; ``scheduler``: connect to a running scheduler; neither:
     run in this process. ``progress(done, total)`` is called as chunks finish.
+    ``task``: what each chunk runs, with :func:`evaluate_chunk`'s arguments
+    and result (the default); on Dask it must be picklable and importable
+    by the workers, e.g. a wrapper that instruments or faults the chunks.
     """
     base = parameters or WhippleParameters.benchmark()
     axes = parse_axes(vary, base)
@@ -134,15 +125,16 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
     chunks = [points[i:i + chunk] for i in range(0, len(points), chunk)]
     base_values = base.to_dict()
     progress = progress or (lambda done, total: None)
+    task = task or evaluate_chunk
     t0 = time.perf_counter()
     if workers is None and scheduler is None:
         parts, where, failed = [], "in-process", []
         for k, c in enumerate(chunks):
-            parts.append(evaluate_chunk(base_values, names, c, speeds))
+            parts.append(task(base_values, names, c, speeds))
             progress(k + 1, len(chunks))
     else:
-        parts, where, failed = _on_dask(chunks, base_values, names, speeds, workers, scheduler,
-                                        retries, progress)
+        parts, where, failed = _on_dask(task, chunks, base_values, names, speeds, workers,
+                                        scheduler, retries, progress)
     values = np.concatenate(parts) if parts else np.empty((0, len(RESULT_COLUMNS)))
     frame = pd.DataFrame(points, columns=names)
     for j, col in enumerate(RESULT_COLUMNS):
@@ -151,7 +143,7 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
     return SweepResult(frame, speeds, axes, time.perf_counter() - t0, where, rows)
 
 
-def _on_dask(chunks, base_values, names, speeds, workers, scheduler, retries, progress):
+def _on_dask(task, chunks, base_values, names, speeds, workers, scheduler, retries, progress):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError as exc:
@@ -172,7 +164,7 @@ def _on_dask(chunks, base_values, names, speeds, workers, scheduler, retries, pr
             where = f"local cluster of {workers} workers"
         with client:
             speeds_f = client.scatter(speeds, broadcast=True)
-            futures = {client.submit(evaluate_chunk, base_values, names, c, speeds_f,
+            futures = {client.submit(task, base_values, names, c, speeds_f,
                                      retries=retries, pure=False): k
                        for k, c in enumerate(chunks)}
             parts = [None] * len(chunks)
