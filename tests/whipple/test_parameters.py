@@ -1,4 +1,4 @@
-"""Tests of bikemodels.whipple.parameters: values, validation rules and file loaders."""
+"""Tests of bikemodels.whipple.parameters: the parameter table, values and validation rules."""
 import ast
 import dataclasses
 import math
@@ -9,56 +9,21 @@ import warnings
 import numpy as np
 import pytest
 
-from bikemodels.errors import FileFormatError, InertiaWarning, ParameterError
+from bikemodels.errors import InertiaWarning
 from bikemodels.whipple.parameters import (
-    IGNORED_KEYS,
     PARAMETER_MEANINGS,
     PARAMETER_NAMES,
     PARAMETER_UNITS,
     WhippleParameters,
-    load_parameters,
 )
-from tests.paths import PARAMS as DATA, ROOT
-
-BAD = DATA / "bad"
-
-# Meijaard et al. (2007) Table 1, typed in again from the paper's table
-# (tests/data/published/whipple.md) rather than taken from the module.
-TABLE_1 = {
-    "w": 1.02, "c": 0.08, "lam": math.pi / 10, "g": 9.81,
-    "rR": 0.3, "mR": 2.0, "IRxx": 0.0603, "IRyy": 0.12,
-    "xB": 0.3, "zB": -0.9, "mB": 85.0,
-    "IBxx": 9.2, "IByy": 11.0, "IBzz": 2.8, "IBxz": 2.4,
-    "xH": 0.9, "zH": -0.7, "mH": 4.0,
-    "IHxx": 0.05892, "IHyy": 0.06, "IHzz": 0.00708, "IHxz": -0.00756,
-    "rF": 0.35, "mF": 3.0, "IFxx": 0.1405, "IFyy": 0.28,
-}
-ORDER = ("w c lam g rR mR IRxx IRyy xB zB mB IBxx IByy IBzz IBxz "
-         "xH zH mH IHxx IHyy IHzz IHxz rF mF IFxx IFyy rcR rcF").split()
+from tests.paths import ROOT
+from tests.whipple.parameter_checks import ORDER, TABLE_1, raises_parameter
 
 
 @pytest.fixture
 def bench():
     return WhippleParameters.benchmark()
 
-
-def raises_parameter(name, *fragments):
-    """Context manager: ParameterError naming ``name`` (and the fragments)."""
-    class _Check:
-        def __enter__(self):
-            self._ctx = pytest.raises(ParameterError)
-            self.info = self._ctx.__enter__()
-            return self.info
-
-        def __exit__(self, *exc):
-            handled = self._ctx.__exit__(*exc)
-            err = self.info.value
-            assert err.parameter == name, str(err)
-            assert repr(name) in str(err), str(err)
-            for fragment in fragments:
-                assert fragment in str(err), (fragment, str(err))
-            return handled
-    return _Check()
 
 
 # -- names, order, benchmark ------------------------------------------------
@@ -276,180 +241,14 @@ def test_inertia_triangle_boundary_allowed(bench):
         bench.replace(IByy=12.0 * (1 + 1e-8), strict_inertia=True)
 
 
-def test_validation_runs_on_every_path(tmp_path):
+def test_validation_runs_on_every_path(bench):
     bad = {**TABLE_1, "mF": -3.0}
     with raises_parameter("mF"):
         WhippleParameters(**bad)
     with raises_parameter("mF"):
         WhippleParameters.from_dict(bad)
-    f = tmp_path / "p.toml"
-    f.write_text("".join(f"{k} = {v!r}\n" for k, v in bad.items()))
-    with raises_parameter("mF", f"line {ORDER.index('mF') + 1}"):
-        load_parameters(f)
-
-
-# -- loaders on the fixtures --------------------------------------------------
-@pytest.mark.parametrize("name", [
-    "BenchmarkBenchmark.txt", "benchmark_extras_no_g.txt", "benchmark.toml",
-    "benchmark-benchmark.yml", "benchmark_flat.yaml"])
-def test_fixture_gives_benchmark(bench, name):
-    loaded = load_parameters(DATA / name)
-    assert loaded == bench
-    assert np.array_equal(loaded.to_array(), bench.to_array())
-
-
-def test_str_path_and_crowned_toml(bench):
-    assert load_parameters(str(DATA / "crowned.toml")) == bench.with_crowns(0.05, 0.4)
-
-
-def test_text_g_defaults_to_9_81(tmp_path):
-    lines = (DATA / "BenchmarkBenchmark.txt").read_text().splitlines()
-    f = tmp_path / "NoGBenchmark.txt"
-    f.write_text("\n".join(l for l in lines if not l.startswith("g ")) + "\n")
-    assert load_parameters(f).g == 9.81
-    assert "g =" not in f.read_text()
-
-
-def test_toml_and_yaml_have_no_g_default(tmp_path):
-    with pytest.raises(FileFormatError) as info:
-        load_parameters(BAD / "missing_g.toml")
-    assert info.value.key == "g" and "g" in str(info.value)
-    f = tmp_path / "p.yaml"
-    f.write_text("".join(f"{k}: {v!r}\n" for k, v in TABLE_1.items() if k != "g"))
-    with pytest.raises(FileFormatError, match="missing parameter.* g"):
-        load_parameters(f)
-
-
-def test_text_format_details(tmp_path, bench):
-    body = "\n".join(f"{k}={v!r} +/- 1e-3   # trailing comment"
-                     for k, v in TABLE_1.items())
-    f = tmp_path / "Spaced.txt"
-    f.write_text("\ufeff# BOM, then comments and blank lines\n\n" + body + "\n\n")
-    assert load_parameters(f) == bench
-
-
-def test_yaml_plain_exponent_is_a_number(tmp_path, bench):
-    # PyYAML reads unquoted 1e-3 as a string (YAML 1.1); we accept it.
-    f = tmp_path / "p.yml"
-    f.write_text("".join(f"{k}: {v!r}\n" for k, v in TABLE_1.items()) + "rcR: 3e-2\n")
-    assert load_parameters(f) == bench.with_crowns(rear=0.03)
-
-
-def test_ignored_keys_are_documented():
-    for key in ("v", "IRzz", "IFzz", "yB", "yH", "IBxy", "mG", "IGxz", "mS", "ISzz"):
-        assert IGNORED_KEYS[key]["why"]
-    assert not set(IGNORED_KEYS) & set(PARAMETER_NAMES)
-
-
-def test_yaml_ignored_key_checked(tmp_path):
-    f = tmp_path / "p.yml"
-    f.write_text("".join(f"{k}: {v!r}\n" for k, v in TABLE_1.items()) + "IFzz: 0.2\n")
-    with pytest.raises(FileFormatError) as info:
-        load_parameters(f)
-    assert (info.value.line, info.value.key) == (27, "IFzz")
-    assert "IFxx" in str(info.value)
-
-
-# -- file errors ----------------------------------------------------------------
-FILE_ERRORS = [
-    # file, line, key, fragments of the message
-    ("unknown_key.txt", 5, "IBxq", ["unknown key"]),
-    ("duplicate_key.txt", 28, "mB", ["line 17", "line 28", "duplicate"]),
-    ("bad_value.txt", 16, "lam", ["'pi/10'", "not a plain number"]),
-    ("bad_uncertainty.txt", 14, "c", ["'abc'"]),
-    ("no_equals.txt", 23, None, ["name = value", "'w 1.02'"]),
-    ("comma_values.txt", 23, "w", ["comma"]),
-    ("missing.txt", None, "mB", ["missing", "mB", "IFyy"]),
-    ("irzz_differs.txt", 28, "IRzz", ["IRxx", "axisymmetric"]),
-    ("yb_nonzero.txt", 28, "yB", ["symmetric"]),
-    ("flywheel.txt", 28, "mD", ["unknown key"]),
-    ("duplicate.toml", 30, "mB", ["line 12", "line 30", "duplicate"]),
-    ("unknown.toml", 30, "v", ["unknown key"]),     # our TOML is strict
-    ("syntax.toml", 4, None, ["invalid TOML"]),
-    ("string.toml", 12, "mB", ["not a number"]),
-    ("missing_g.toml", None, "g", ["missing"]),
-    ("duplicate.yml", 35, "mB", ["line 23", "line 35", "duplicate"]),
-    ("unknown.yml", 35, "IBxq", ["unknown key"]),
-    ("quoted.yml", 23, "mB", ["not a number"]),
-    ("expression.yml", 22, "lam", ["'pi/10'", "not a number"]),
-    ("principal.yml", 2, "parameterization", ["'principal'", "benchmark"]),
-    ("metadata.yml", 2, "speed", ["unknown key"]),
-    ("syntax.yml", 23, None, ["invalid YAML"]),
-    ("not_mapping.yml", 2, None, ["mapping"]),
-    ("empty.yaml", None, None, ["mapping"]),
-]
-
-
-@pytest.mark.parametrize("name, line, key, fragments", FILE_ERRORS)
-def test_file_errors(name, line, key, fragments):
-    path = BAD / name
-    with pytest.raises(FileFormatError) as info:
-        load_parameters(path)
-    err = info.value
-    assert (err.path, err.line, err.key) == (str(path), line, key), str(err)
-    message = str(err)
-    assert "\n" not in message
-    assert message.startswith(f"{path}:{line}" if line else str(path))
-    detail = message[len(str(path)):]  # the file name must not satisfy the checks
-    for fragment in fragments:
-        assert fragment in detail, (fragment, message)
-
-
-@pytest.mark.parametrize("name, param, line", [
-    ("negative_mass.txt", "mB", 17),
-    ("nan.txt", "IBxz", 3),
-    ("negative_crown.toml", "rcR", 28),
-    ("flat_nan.yaml", "w", 2),
-])
-def test_out_of_range_value_in_file_names_its_line(name, param, line):
-    path = BAD / name
-    with raises_parameter(param, f"(in {path}, line {line})"):
-        load_parameters(path)
-
-
-@pytest.mark.parametrize("value", ["pi/10", "0x1F", "1_000", "", "1.0.0", "one",
-                                   "1.0+/-", "1.0+/-0.1+/-0.1", "1.0+/--0.1"])
-def test_text_unparsable_values(tmp_path, value):
-    lines = [f"{k} = {v!r}" for k, v in TABLE_1.items()]
-    lines[4] = f"rR = {value}"
-    f = tmp_path / "BadBenchmark.txt"
-    f.write_text("\n".join(lines) + "\n")
-    with pytest.raises(FileFormatError) as info:
-        load_parameters(f)
-    assert (info.value.line, info.value.key) == (5, "rR")
-
-
-@pytest.mark.parametrize("value", ["yes", "[1.0]", "{a: 1}", "null", "'0.3'"])
-def test_yaml_non_numbers(tmp_path, value):
-    f = tmp_path / "p.yaml"
-    f.write_text("".join(f"{k}: {value if k == 'rR' else repr(v)}\n"
-                         for k, v in TABLE_1.items()))
-    with pytest.raises(FileFormatError) as info:
-        load_parameters(f)
-    assert (info.value.line, info.value.key) == (5, "rR")
-
-
-def test_toml_unknown_key_beside_values_table(tmp_path):
-    f = tmp_path / "p.toml"
-    f.write_text("title = 'x'\n[values]\n"
-                 + "".join(f"{k} = {v!r}\n" for k, v in TABLE_1.items()))
-    with pytest.raises(FileFormatError) as info:
-        load_parameters(f)
-    assert (info.value.line, info.value.key) == (1, "title")
-
-
-def test_missing_file(tmp_path):
-    path = tmp_path / "nope.toml"
-    with pytest.raises(FileFormatError, match="no such file") as info:
-        load_parameters(path)
-    assert info.value.path == str(path) and info.value.line is None
-
-
-def test_unsupported_extension(tmp_path):
-    path = tmp_path / "p.json"
-    path.write_text("{}")
-    with pytest.raises(FileFormatError, match="unsupported extension '.json'"):
-        load_parameters(path)
+    with raises_parameter("mF"):
+        bench.replace(mF=-3.0)
 
 
 def test_runtime_does_not_import_sympy(tmp_path, subprocess_env):
@@ -459,10 +258,8 @@ def test_runtime_does_not_import_sympy(tmp_path, subprocess_env):
 
 
 def test_parameter_table_matches_the_generated_model():
-    """The runtime table and the codegen model's ordered parameter list are one list."""
+    """The table read from the manifest file and the compiled model's are one list."""
     from bikemodels._native.whipple_toroidal import NativeModel
-
-    from bikemodels.whipple.parameters import PARAMETER_MEANINGS, PARAMETER_NAMES, PARAMETER_UNITS
 
     generated = NativeModel().manifest["parameters"]
     assert tuple(item["name"] for item in generated) == PARAMETER_NAMES

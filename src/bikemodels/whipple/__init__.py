@@ -5,6 +5,7 @@ model, linear stability over speed, plots and the ``stability`` command.
     >>> Whipple().with_crowns(rear=0.3).stability().weave_speed
 """
 from .model import Whipple
-from .parameters import WhippleParameters, load_parameters
+from .parameters import WhippleParameters
+from .readers import load_parameters
 
 __all__ = ["Whipple", "WhippleParameters", "load_parameters"]

@@ -17,7 +17,8 @@ import numpy as np
 
 from ..errors import BikemodelsError, ParameterError
 from . import stability
-from .parameters import WhippleParameters, load_parameters
+from .parameters import WhippleParameters
+from .readers import load_parameters
 
 FINE_STEP = stability.SCAN_STEP  # m/s
 

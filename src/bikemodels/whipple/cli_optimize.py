@@ -9,7 +9,8 @@ import json
 import sys
 
 from ..errors import BikemodelsError
-from .parameters import WhippleParameters, load_parameters
+from .parameters import WhippleParameters
+from .readers import load_parameters
 
 
 def add_parser(subparsers):

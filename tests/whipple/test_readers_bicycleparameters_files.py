@@ -1,4 +1,4 @@
-"""Every benchmark file shipped with BicycleParameters loads and analyses.
+"""bikemodels.whipple.readers on BicycleParameters' files: every benchmark file it ships loads and analyses.
 
 The files are copies (tests/data/bicycleparameters/, with their licence and
 SOURCES.md). The oracle for their numbers is Meijaard et al. (2007)'s
