@@ -131,7 +131,7 @@ class Whipple:
         See :func:`bikemodels.whipple.stability.analyse`; ``speeds`` defaults to
         0-10 m/s in 1 cm/s steps.
         """
-        from . import stability
+        from . import stability  # here, not at the top: it loads scipy.optimize
 
         m = self.linear_matrices()
         return stability.analyse(m.M, m.C1, m.K0, m.K2, m.g, speeds)
