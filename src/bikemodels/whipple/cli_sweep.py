@@ -11,7 +11,8 @@ import numpy as np
 import sys
 
 from ..errors import BikemodelsError
-from .parameters import WhippleParameters, load_parameters
+from .parameters import WhippleParameters
+from .readers import load_parameters
 
 
 def add_parser(subparsers):
@@ -35,7 +36,8 @@ def add_parser(subparsers):
 
 def run(args) -> int:
     from .cli import parse_speeds
-    from .sweep import _progress_printer, parse_axes, sweep
+    from .design_space import parse_axes
+    from .sweep import _progress_printer, sweep
     from .sweep_plot import check_plot_path, plot_sweep
 
     speeds, stop = parse_speeds(args.speeds)
