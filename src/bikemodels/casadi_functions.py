@@ -124,15 +124,12 @@ def linear_matrices_function(model: str = "whipple_toroidal", manifest=None):
 
 
 def load_manifest(model: str = "whipple_toroidal") -> dict:
-    """The model's generated manifest (installed package data, or generated/ in a checkout)."""
+    """The model's generated manifest (package data of bikemodels._generated)."""
     import json
     from importlib import resources
 
     try:
         text = resources.files("bikemodels._generated").joinpath(f"{model}_manifest.json").read_text()
-    except (ModuleNotFoundError, FileNotFoundError):
-        path = Path(__file__).resolve().parents[1] / "generated" / f"{model}_manifest.json"
-        if not path.exists():
-            raise BikemodelsError(f"no manifest for model {model!r}") from None
-        text = path.read_text()
+    except FileNotFoundError:
+        raise BikemodelsError(f"no manifest for model {model!r}") from None
     return json.loads(text)
