@@ -10,13 +10,7 @@ holds the parameters (frames, riders), the manoeuvre and its outputs.
     >>> res = braking.run(model, braking.Manoeuvre(20 / 3.6, braking.trapezoid(700e5, 100e5, 1.0)))
     >>> res.events["rear_liftoff"], res.signals.head()
 """
-from .inputs import PressureSeries, parse_trapezoid, pressure_input, read_pressure_csv, trapezoid
-from .manoeuvre import DESCRIPTIONS, UNITS, BrakingResult, Manoeuvre, run
-from .model import BrakingModel, BrakingPlant, Equilibrium
-from .parameters import (BrakingParameters, Frame, assemble, load_frame, load_passive_rider,
-                         solve_posture)
-from .riders import Rider, load_rider, load_riders, rider, rider_names
-from .road import RoadProfile, bump, read_road_csv, road_input
+from .._lazy import lazy_names
 
 __all__ = [
     "BrakingModel", "BrakingParameters", "BrakingPlant", "BrakingResult", "DESCRIPTIONS", "Equilibrium", "Frame",
@@ -25,3 +19,16 @@ __all__ = [
     "read_pressure_csv", "rider", "rider_names", "run", "solve_posture", "trapezoid",
     "RoadProfile", "bump", "read_road_csv", "road_input",
 ]
+# imported on first use: the command line reads its options from
+# bikemodels.braking.cli without loading scipy, pandas or the compiled model
+# (see bikemodels._lazy)
+__getattr__, __dir__ = lazy_names(__name__, {
+    ".inputs": ["PressureSeries", "parse_trapezoid", "pressure_input", "read_pressure_csv",
+                "trapezoid"],
+    ".manoeuvre": ["DESCRIPTIONS", "UNITS", "BrakingResult", "Manoeuvre", "run"],
+    ".model": ["BrakingModel", "BrakingPlant", "Equilibrium"],
+    ".parameters": ["BrakingParameters", "Frame", "assemble", "load_frame",
+                    "load_passive_rider", "solve_posture"],
+    ".riders": ["Rider", "load_rider", "load_riders", "rider", "rider_names"],
+    ".road": ["RoadProfile", "bump", "read_road_csv", "road_input"],
+})

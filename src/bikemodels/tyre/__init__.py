@@ -10,14 +10,7 @@ Usable on its own (numpy; scipy for fitting) and, through the sympy forms in
     >>> fx = mf.fx0(kappa=-0.1, fz=500.0)           # N, negative: braking
     >>> wet = mf.with_scaling(**tyre.grip_scaling(mf, "normal"))
 """
-from .bicycle import BICYCLE_TYRE_PATH, derive_bicycle_tyre, load_bicycle_tyre
-from .burckhardt import GRIPS, SURFACES, Burckhardt, Grip, burckhardt_mu, from_characteristics
-from .fit import BICYCLE_LOADS, FitResult, fit_mf_to_burckhardt, grip_scaling
-from .magic_formula import MagicFormula, smooth_abs
-from .tir import (MAX_TIR_BYTES, Entry, Section, TyreFileWarning, TyreProperties, format_tir,
-                  parse_tir, read_tir, write_tir)
-from .transient import TransientSlip, kinematic_slip, slip_velocity
-from .vertical import deflection, vertical_force
+from .._lazy import lazy_names
 
 __all__ = [
     "BICYCLE_LOADS", "BICYCLE_TYRE_PATH", "Burckhardt", "Entry", "FitResult", "GRIPS", "Grip",
@@ -27,3 +20,16 @@ __all__ = [
     "format_tir", "from_characteristics", "grip_scaling", "kinematic_slip", "load_bicycle_tyre",
     "parse_tir", "read_tir", "slip_velocity", "smooth_abs", "vertical_force", "write_tir",
 ]
+# imported on first use: the command line reads its options from
+# bikemodels.tyre.cli without loading numpy (see bikemodels._lazy)
+__getattr__, __dir__ = lazy_names(__name__, {
+    ".bicycle": ["BICYCLE_TYRE_PATH", "derive_bicycle_tyre", "load_bicycle_tyre"],
+    ".burckhardt": ["GRIPS", "SURFACES", "Burckhardt", "Grip", "burckhardt_mu",
+                    "from_characteristics"],
+    ".fit": ["BICYCLE_LOADS", "FitResult", "fit_mf_to_burckhardt", "grip_scaling"],
+    ".magic_formula": ["MagicFormula", "smooth_abs"],
+    ".tir": ["MAX_TIR_BYTES", "Entry", "Section", "TyreFileWarning", "TyreProperties",
+             "format_tir", "parse_tir", "read_tir", "write_tir"],
+    ".transient": ["TransientSlip", "kinematic_slip", "slip_velocity"],
+    ".vertical": ["deflection", "vertical_force"],
+})

@@ -4,7 +4,12 @@ model, linear stability over speed, plots and the ``stability`` command.
     >>> from bikemodels.whipple import Whipple, WhippleParameters
     >>> Whipple().with_crowns(rear=0.3).stability().weave_speed
 """
-from .model import Whipple
-from .parameters import WhippleParameters, load_parameters
+from .._lazy import lazy_names
 
 __all__ = ["Whipple", "WhippleParameters", "load_parameters"]
+# imported on first use: the command line reads its options from this package's
+# cli modules without loading the compiled model (see bikemodels._lazy)
+__getattr__, __dir__ = lazy_names(__name__, {
+    ".model": ["Whipple"],
+    ".parameters": ["WhippleParameters", "load_parameters"],
+})
