@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ._checks import finite
+from .grip_surfaces import GRIP_SURFACES
 
 __all__ = ["Burckhardt", "Grip", "SURFACES", "GRIPS", "burckhardt_mu",
            "from_characteristics", "surface"]
@@ -181,19 +182,5 @@ def _grip(name, surface_name):
     return Grip(name, curve.peak_mu, curve.peak_slip, curve.sliding_mu, surface_name)
 
 
-# The paper (Maier et al. 2017, Fig. 6) draws its four grips but does not
-# tabulate them. Its text names three of the surfaces: strong braking "in a
-# car park on a plain, dry concrete road surface (normal grip)" (3.1), rear
-# lift-off "on a plain, dry, and asphalted road surface (good grip)" (3.2),
-# lock-up "on a plain, wet, and polished concrete road surface (worst grip)"
-# (3.3). Burckhardt's table has no polished concrete; his slipperiest wet
-# paving, wet cobblestone (peak 0.38, sliding 0.28; snow and ice are not
-# paving), stands for it. The fourth, "bad", is not named: wet asphalt (peak
-# 0.80) sits between normal and worst.
-# ASSUMPTION in two places (worst, bad); change it here.
-GRIPS = {
-    "good": _grip("good", "asphalt_dry"),
-    "normal": _grip("normal", "concrete_dry"),
-    "bad": _grip("bad", "asphalt_wet"),
-    "worst": _grip("worst", "cobblestone_wet"),
-}
+# The grips' surfaces, and why those: grip_surfaces.py.
+GRIPS = {name: _grip(name, surface_name) for name, surface_name in GRIP_SURFACES.items()}

@@ -54,6 +54,7 @@ from scipy.optimize import brentq
 
 from .._native import eigen as _eigen
 from ..errors import ParameterError
+from .stability_limits import MAX_SPEED, MAX_SPEEDS, SCAN_STEP
 
 __all__ = [
     "Crossing", "StabilityResult", "analyse", "eigenvalues", "label_modes",
@@ -466,13 +467,6 @@ def _grid_crossings(values, scale, speeds):
     return out
 
 
-#: Largest |speed| analysed [m/s]: faster than any bicycle has gone (the
-#: motor-paced record is 82 m/s), and it bounds the internal scan.
-MAX_SPEED = 100.0
-#: Most speeds a caller may ask for in one analysis.
-MAX_SPEEDS = 100_000
-#: Step of the internal scan that labels modes and brackets critical speeds [m/s].
-SCAN_STEP = 0.01
 #: The internal labelling scan reaches at least this far from 0 on each
 #: side that is asked for, so the weave is followed from its birth whatever
 #: range the caller asks for [m/s].
