@@ -28,9 +28,11 @@ import os
 import sys
 from pathlib import Path
 
+# Light modules only: the model, the manoeuvre (scipy, pandas) and the plots
+# are imported by the functions that run the command, so that
+# `bikemodels --help` starts fast.
 from ..errors import BikemodelsError, ParameterError
-from ..figures import check_figure_path
-from ..tyre import GRIPS
+from ..tyre.grip_surfaces import GRIP_SURFACES
 
 GRIP_HELP = "road grip (good = dry asphalt, normal = dry concrete, bad = wet asphalt, worst = wet cobblestone)"
 
@@ -42,7 +44,7 @@ def add_parser(subparsers):
                         help="speed at the start of braking [km/h]")
     parser.add_argument("--pressure", required=True, metavar="FILE|trapezoid:RATE,LEVEL,HOLD[,RELEASE]",
                         help="front brake pressure input")
-    parser.add_argument("--grip", required=True, choices=list(GRIPS), help=GRIP_HELP)
+    parser.add_argument("--grip", required=True, choices=list(GRIP_SURFACES), help=GRIP_HELP)
     parser.add_argument("--rider", default="test_rider", metavar="NAME|FILE",
                         help="shipped rider (test_rider, male_p5 ... female_p95) or a TOML file")
     parser.add_argument("--frame", metavar="FILE", help="frame TOML (like data/frame_61.toml)")
@@ -63,6 +65,7 @@ def _rider(spec):
 
 
 def run_cli(args) -> int:
+    from ..figures import check_figure_path
     from .inputs import pressure_input
     from .manoeuvre import UNITS, Manoeuvre, run
     from .model import BrakingModel

@@ -20,14 +20,10 @@ import sys
 import warnings
 from pathlib import Path
 
-import numpy as np
-
+# Light modules only: numpy and the tyre models are imported by the functions
+# that run the command, so that `bikemodels --help` starts fast.
 from ..errors import BikemodelsError, ParameterError
-from ..figures import save_figure
-from .burckhardt import GRIPS
-from .fit import grip_scaling
-from .magic_formula import MagicFormula
-from .tir import TyreFileWarning, read_tir
+from .grip_surfaces import GRIP_SURFACES
 
 DEFAULT_KAPPA = (-1.0, -0.5, -0.3, -0.2, -0.15, -0.1, -0.05, -0.02, 0.0,
                  0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)  # both peaks, both sides
@@ -59,7 +55,7 @@ def add_parser(subparsers):
     parser.add_argument("--kappa", metavar="K,K,...",
                         help=f"longitudinal slips [-], ISO-W, comma-separated, at most "
                              f"{MAX_SLIPS} (default: {', '.join(f'{k:g}' for k in DEFAULT_KAPPA)})")
-    parser.add_argument("--grip", choices=sorted(GRIPS),
+    parser.add_argument("--grip", choices=sorted(GRIP_SURFACES),
                         help="road grip applied through the scaling factors LMUX, LKX, LEX, "
                              "LCX: good = dry asphalt, normal = dry concrete, bad = wet "
                              "asphalt, worst = wet cobblestone (default: none, the file as it is)")
@@ -79,6 +75,12 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from .fit import grip_scaling
+    from .magic_formula import MagicFormula
+    from .tir import TyreFileWarning, read_tir
+
     plot = _plot_path(args.plot)  # before anything is computed
     fz_given = _numbers("--fz", args.fz, MAX_LOADS) if args.fz is not None else None
     kappa = (_numbers("--kappa", args.kappa, MAX_SLIPS) if args.kappa is not None
@@ -142,6 +144,8 @@ def _plot_path(text):
 
 
 def _numbers(option, text, limit):
+    import numpy as np
+
     items = str(text).split(",")
     if len(items) > limit:
         raise ParameterError(option, f"{len(items)} values given, at most {limit}")
@@ -171,6 +175,8 @@ def _table(args, props, tyre, fz, kappa, fx, scaling):
              "unloaded radius " + (f"UNLOADED_RADIUS = {radius:g} m" if radius is not None
                                    else "not given")]
     if args.grip:
+        from .burckhardt import GRIPS
+
         grip = GRIPS[args.grip]
         factors = ", ".join(f"{k} = {v:.4g}" for k, v in scaling.items())
         lines.append(f"grip            {grip.name} ({grip.surface}): {factors}")
@@ -185,6 +191,9 @@ def _plot(path, args, props, tyre, fz, kappa):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
+
+    from ..figures import save_figure
 
     lo, hi = min(-1.0, float(kappa.min())), max(1.0, float(kappa.max()))
     dense = np.linspace(lo, hi, 801)

@@ -13,13 +13,12 @@ import math
 import re
 import sys
 
-import numpy as np
-
+# Light modules only: numpy, the analysis and the model are imported by the
+# functions that run the command, so that `bikemodels --help` starts fast.
 from ..errors import BikemodelsError, ParameterError
-from . import stability
-from .parameters import WhippleParameters, load_parameters
+from .stability_limits import MAX_SPEED, MAX_SPEEDS, SCAN_STEP
 
-FINE_STEP = stability.SCAN_STEP  # m/s
+FINE_STEP = SCAN_STEP  # m/s
 
 DESCRIPTION = """\
 Linear stability of the Whipple bicycle with crowned (toroidal) tyres:
@@ -67,7 +66,7 @@ def add_parser(subparsers):
         help="forward speeds [m/s] START, START+STEP, ... up to STOP at which the "
              "eigenvalues are listed; START = STOP lists one speed; the critical speeds "
              "come from a 1 cm/s scan of START to STOP (default 0:10:0.5; |speed| <= "
-             f"{stability.MAX_SPEED:g} m/s, at most {stability.MAX_SPEEDS} listed)")
+             f"{MAX_SPEED:g} m/s, at most {MAX_SPEEDS} listed)")
     parser.add_argument(
         "--format", choices=("table", "json", "csv"), default="table",
         help="output on stdout: a table (default); JSON with weave_speed, capsize_speed "
@@ -91,6 +90,8 @@ def parse_speeds(text: str):
     START, START+STEP, ... while <= STOP; START = STOP gives that one speed.
     Bounds: |speed| <= stability.MAX_SPEED, at most stability.MAX_SPEEDS.
     """
+    import numpy as np
+
     parts = text.split(":")
     if len(parts) != 3:
         raise BikemodelsError(f"--speeds must be START:STOP:STEP, got {text!r}")
@@ -101,19 +102,21 @@ def parse_speeds(text: str):
                               f"got {text!r}") from None
     if not all(math.isfinite(x) for x in (start, stop, step)) or step <= 0 or stop < start:
         raise BikemodelsError(f"--speeds needs finite START <= STOP and STEP > 0, got {text!r}")
-    limit = stability.MAX_SPEED
+    limit = MAX_SPEED
     if max(abs(start), abs(stop)) > limit:
         raise BikemodelsError(f"--speeds {text!r}: speeds must lie within +/-{limit:g} m/s")
     count = math.floor((stop - start) / step * (1 + 1e-12) + 1e-9) + 1
-    if count > stability.MAX_SPEEDS:
+    if count > MAX_SPEEDS:
         raise BikemodelsError(f"--speeds {text!r} lists {count} speeds; at most "
-                              f"{stability.MAX_SPEEDS}")
+                              f"{MAX_SPEEDS}")
     speeds = start + step * np.arange(count)
     speeds[-1] = min(speeds[-1], stop)  # no rounding past STOP (0:0.3:0.1)
     return speeds, stop
 
 
 def _parameters(args) -> WhippleParameters:
+    from .parameters import WhippleParameters, load_parameters
+
     strict = args.strict_inertia
     if args.params is None:
         params = WhippleParameters.benchmark()
@@ -134,6 +137,8 @@ def _parameters(args) -> WhippleParameters:
 
 def _analyse(mats, speeds, scan_range, source):
     """stability.analyse, with a matrix error told in terms of the parameters."""
+    from . import stability
+
     try:
         return stability.analyse(mats.M, mats.C1, mats.K0, mats.K2, mats.g, speeds,
                                  scan_range=scan_range)
@@ -164,6 +169,8 @@ def _ranges(ranges, lo, hi):
 
 def _weave_line(result):
     """The weave speed, or why there is none (keeping the fact visible)."""
+    import numpy as np
+
     if result.weave_speed is not None:
         return _fmt(result.weave_speed)
     lo, hi = result.speed_range
@@ -181,6 +188,8 @@ def _weave_line(result):
 
 
 def _table(params, result, source, listing_note):
+    import numpy as np
+
     lo, hi = result.speed_range
     lines = [
         f"Whipple bicycle, {source}; crown radii rear {params.rcR:g} m, front {params.rcF:g} m",
@@ -216,6 +225,7 @@ def _listing_note(speeds, stop):
 
 
 def run(args) -> int:
+    from . import stability
     from .model import Whipple
     from .plotting import check_plot_path, plot_eigenvalues
 

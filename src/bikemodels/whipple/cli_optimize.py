@@ -8,8 +8,9 @@ from __future__ import annotations
 import json
 import sys
 
+# Light modules only: the optimiser (CasADi) and the model are imported by
+# run(), so that `bikemodels --help` starts fast.
 from ..errors import BikemodelsError
-from .parameters import WhippleParameters, load_parameters
 
 
 def add_parser(subparsers):
@@ -56,6 +57,7 @@ def _table(res):
 
 def run(args) -> int:
     from .optimize import optimize
+    from .parameters import WhippleParameters, load_parameters
 
     if args.starts < 1 or args.max_iter < 1:
         raise BikemodelsError("--starts and --max-iter must be positive")

@@ -6,12 +6,11 @@ or on a running one with ``--scheduler ADDRESS``; progress on stderr.
 from __future__ import annotations
 
 import json
-
-import numpy as np
 import sys
 
+# Light modules only: numpy, the sweep (pandas, Dask) and the model are
+# imported by run(), so that `bikemodels --help` starts fast.
 from ..errors import BikemodelsError
-from .parameters import WhippleParameters, load_parameters
 
 
 def add_parser(subparsers):
@@ -34,7 +33,10 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
+    import numpy as np
+
     from .cli import parse_speeds
+    from .parameters import WhippleParameters, load_parameters
     from .sweep import _progress_printer, parse_axes, sweep
     from .sweep_plot import check_plot_path, plot_sweep
 
