@@ -6,20 +6,12 @@ import sys
 import numpy as np
 import pytest
 
-from bikemodels.cli import main
-
 from tests.oracles import published
 from tests.paths import PARAMS, ROOT
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def test_json_benchmark_has_the_published_speeds(capsys):
-    code, out, _ = run(capsys, "stability", "--format", "json", "--speeds", "0:10:1")
+def test_json_benchmark_has_the_published_speeds(run_bikemodels):
+    code, out, _ = run_bikemodels("stability", "--format", "json", "--speeds", "0:10:1")
     assert code == 0
     data = json.loads(out)
     for key in ("weave_speed", "capsize_speed", "speeds", "eigenvalues", "matrices"):
@@ -36,16 +28,16 @@ def test_json_benchmark_has_the_published_speeds(capsys):
     assert np.allclose(data["matrices"]["M"], published.matrix("M"), rtol=1e-12, atol=0)
 
 
-def test_rear_crown_table_and_plot(capsys, tmp_path):
+def test_rear_crown_table_and_plot(run_bikemodels, tmp_path):
     plot = tmp_path / "eig.png"
-    code, out, err = run(capsys, "stability", "--rear-crown", "0.3", "--plot", str(plot))
+    code, out, err = run_bikemodels("stability", "--rear-crown", "0.3", "--plot", str(plot))
     assert code == 0
     assert "weave speed:" in out and "capsize speed:     none in range" in out
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_csv_has_a_row_per_speed(capsys):
-    code, out, _ = run(capsys, "stability", "--format", "csv", "--speeds", "1:3:0.5")
+def test_csv_has_a_row_per_speed(run_bikemodels):
+    code, out, _ = run_bikemodels("stability", "--format", "csv", "--speeds", "1:3:0.5")
     lines = out.strip().splitlines()
     assert code == 0 and lines[0].startswith("speed,") and len(lines) == 1 + 5
 
@@ -57,57 +49,31 @@ def test_csv_has_a_row_per_speed(capsys):
     (["stability", "--front-crown", "nan"], "rcF"),
     (["stability", "--params", "/nonexistent/bike.toml"], "bike.toml"),
 ])
-def test_bad_input_is_one_line_and_exit_2(capsys, argv, needle):
-    code, out, err = run(capsys, *argv)
+def test_bad_input_is_one_line_and_exit_2(run_bikemodels, argv, needle):
+    code, out, err = run_bikemodels(*argv)
     assert code == 2
     assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
-def test_unknown_option_exits_2_without_traceback(tmp_path, subprocess_env):
-    proc = subprocess.run([sys.executable, "-m", "bikemodels.cli", "stability", "--bogus"],
-                          capture_output=True, text=True, cwd=tmp_path, env=subprocess_env)
+def test_unknown_option_exits_2_without_traceback(run_bikemodels):
+    proc = run_bikemodels("stability", "--bogus")
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "--bogus" in proc.stderr
 
 
-def test_parameter_file_is_used(capsys, tmp_path):
+def test_parameter_file_is_used(run_bikemodels, tmp_path):
     """A file with a longer trail moves the weave speed: the file is really read."""
     source = PARAMS / "benchmark.toml"
     text = source.read_text().replace("c = 0.08", "c = 0.1")
     assert text != source.read_text()
     bike = tmp_path / "trail.toml"
     bike.write_text(text)
-    _, out, _ = run(capsys, "stability", "--params", str(bike), "--format", "json")
+    _, out, _ = run_bikemodels("stability", "--params", str(bike), "--format", "json")
     assert json.loads(out)["weave_speed"] != pytest.approx(published.characteristic("weave_speed"), abs=1e-3)
 
 
 # -- the command line explains itself (issue 6.6) ---------------------------------
-
-
-
-def cli(tmp_path, env, *argv, module=True):
-    cmd = [sys.executable, "-m", "bikemodels", *argv]
-    return subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path, env=env,
-                          timeout=120)
-
-
-def test_version_and_python_m(tmp_path, subprocess_env):
-    import tomllib
-
-    import bikemodels
-
-    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"].get("version")
-    proc = cli(tmp_path, subprocess_env, "--version")
-    assert proc.returncode == 0 and proc.stdout.strip() == f"bikemodels {bikemodels.__version__}"
-    if version is not None:  # the installed package is the checkout's
-        assert bikemodels.__version__ == version
-
-
-@pytest.mark.parametrize("argv", [["--help"], ["stability", "--help"], ["tyre", "--help"]])
-def test_help_is_plain_text(tmp_path, subprocess_env, argv):
-    proc = cli(tmp_path, subprocess_env, *argv)
-    assert proc.returncode == 0 and proc.stderr == ""
-    assert "``" not in proc.stdout and ":func:" not in proc.stdout and ":class:" not in proc.stdout
+# (--version and plain-text help: test_main.py)
 
 
 def test_stability_help_describes_every_option_and_ends_with_examples(capsys):
@@ -130,82 +96,84 @@ def test_stability_help_describes_every_option_and_ends_with_examples(capsys):
     assert 2 <= len(commands) <= 3
 
 
-def _run_example(line, tmp_path, env):
-    """A documented command, with repository paths made absolute, run in tmp."""
+def _run_example(line, run_bikemodels):
+    """A documented command, with repository paths made absolute."""
     argv = line.split("#")[0].split()
     assert argv[0] == "bikemodels"
     argv = [str(ROOT / a) if a.startswith(("tests/", "src/")) else a for a in argv[1:]]
-    return cli(tmp_path, env, *argv)
+    return run_bikemodels(*argv)
 
 
-def test_help_examples_run(tmp_path, subprocess_env):
+def test_help_examples_run(run_bikemodels, tmp_path, monkeypatch):
     from bikemodels.cli import build_parser
 
+    monkeypatch.chdir(tmp_path)
     stab = build_parser()._subparsers._group_actions[0].choices["stability"]
     for line in stab.epilog.splitlines():
         if line.strip().startswith("bikemodels "):
-            proc = _run_example(line.strip(), tmp_path, subprocess_env)
+            proc = _run_example(line.strip(), run_bikemodels)
             assert proc.returncode == 0, (line, proc.stderr)
             assert proc.stdout
 
 
-def test_readme_command_line_examples_run(tmp_path, subprocess_env):
+def test_readme_command_line_examples_run(run_bikemodels, tmp_path, monkeypatch):
     readme = (ROOT / "README.md").read_text()
     section = readme[readme.index("## Command line"):readme.index("### Limits")]
     block = section.split("```sh")[1].split("```")[0]
     lines = [ln.strip() for ln in block.splitlines() if ln.strip().startswith("bikemodels ")]
     runnable = [ln for ln in lines if "[" not in ln.split("#")[0]]  # not the synopsis
     assert len(runnable) >= 3
+    monkeypatch.chdir(tmp_path)
     for line in runnable:
         for token in line.split("#")[0].split():
             if token.startswith("tests/"):
                 assert (ROOT / token).is_file(), token  # the README names real files
-        proc = _run_example(line, tmp_path, subprocess_env)
+        proc = _run_example(line, run_bikemodels)
         assert proc.returncode == 0, (line, proc.stderr)
     assert (tmp_path / "eig.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_one_speed_and_a_stop_off_the_grid(capsys):
-    code, out, _ = run(capsys, "stability", "--speeds", "5:5:1", "--format", "json")
+def test_one_speed_and_a_stop_off_the_grid(run_bikemodels):
+    code, out, _ = run_bikemodels("stability", "--speeds", "5:5:1", "--format", "json")
     assert code == 0 and json.loads(out)["speeds"] == [5.0]
-    code, out, _ = run(capsys, "stability", "--speeds", "0:10:3", "--format", "json")
+    code, out, _ = run_bikemodels("stability", "--speeds", "0:10:3", "--format", "json")
     data = json.loads(out)
     assert data["speeds"] == [0.0, 3.0, 6.0, 9.0] and data["speed_range"] == [0.0, 10.0]
     # the scan reaches the stop: the same speeds as a listing that ends on it
     assert data["weave_speed"] == pytest.approx(published.characteristic("weave_speed"), abs=1e-12)
     assert data["capsize_speed"] == pytest.approx(published.characteristic("capsize_speed"), abs=1e-12)
-    code, out, _ = run(capsys, "stability", "--speeds", "0:10:3")
+    code, out, _ = run_bikemodels("stability", "--speeds", "0:10:3")
     assert "the stop 10 m/s is not on this grid" in out
-    code, out, _ = run(capsys, "stability", "--speeds", "0:0.3:0.1", "--format", "json")
+    code, out, _ = run_bikemodels("stability", "--speeds", "0:0.3:0.1", "--format", "json")
     speeds = json.loads(out)["speeds"]
     assert len(speeds) == 4 and speeds[-1] <= 0.3
 
 
-def test_listing_grid_does_not_change_labels(capsys):
+def test_listing_grid_does_not_change_labels(run_bikemodels):
     """Issue 6.3's reproducer through the CLI: v = 0 labelled alike."""
     rows = {}
     for grid in ("0:10:3", "0:10:0.5"):
-        code, out, _ = run(capsys, "stability", "--speeds", grid, "--format", "json")
+        code, out, _ = run_bikemodels("stability", "--speeds", grid, "--format", "json")
         data = json.loads(out)
         rows[grid] = data["modes"][0]
     assert rows["0:10:3"] == rows["0:10:0.5"] == ["weave", "weave", "capsize", "caster"]
 
 
-def test_front_crown_0_3_has_no_weave_speed_but_says_why(capsys, tmp_path):
-    code, out, _ = run(capsys, "stability", "--front-crown", "0.3", "--format", "json")
+def test_front_crown_0_3_has_no_weave_speed_but_says_why(run_bikemodels):
+    code, out, _ = run_bikemodels("stability", "--front-crown", "0.3", "--format", "json")
     data = json.loads(out)
     assert code == 0 and data["weave_speed"] is None
     assert data["mode_stable_ranges"]["weave"] == [[0.0, 10.0]]
-    code, out, err = run(capsys, "stability", "--front-crown", "0.3")
+    code, out, err = run_bikemodels("stability", "--front-crown", "0.3")
     assert "weave speed:       none in range (the weave is stable at every scanned speed " \
            "above 0 m/s" in out
 
 
-def test_crowns_override_the_file(capsys, tmp_path):
+def test_crowns_override_the_file(run_bikemodels):
     source = PARAMS / "crowned.toml"
-    _, out, _ = run(capsys, "stability", "--params", str(source), "--format", "json")
+    _, out, _ = run_bikemodels("stability", "--params", str(source), "--format", "json")
     from_file = json.loads(out)["parameters"]
-    _, out, _ = run(capsys, "stability", "--params", str(source), "--rear-crown", "0",
+    _, out, _ = run_bikemodels("stability", "--params", str(source), "--rear-crown", "0",
                     "--format", "json")
     overridden = json.loads(out)["parameters"]
     assert from_file["rcR"] > 0 and overridden["rcR"] == 0.0
@@ -214,7 +182,8 @@ def test_crowns_override_the_file(capsys, tmp_path):
 
 def test_python_m_inside_the_checkout(subprocess_env):
     """In the source tree the uncompiled package comes first on sys.path;
-    python -m bikemodels then runs the installed one (or says what to do)."""
+    python -m bikemodels then runs the installed one (or says what to do).
+    The subprocess smoke test of `stability`: the entry point end to end."""
     proc = subprocess.run([sys.executable, "-m", "bikemodels", "stability", "--speeds", "5:5:1",
                            "--format", "json"], capture_output=True, text=True, cwd=ROOT,
                           env=subprocess_env, timeout=120)
@@ -222,8 +191,8 @@ def test_python_m_inside_the_checkout(subprocess_env):
     assert json.loads(proc.stdout)["speeds"] == [5.0]
 
 
-def test_negative_start_is_a_value_not_an_option(capsys):
-    code, out, err = run(capsys, "stability", "--speeds", "-2:2:1", "--format", "json")
+def test_negative_start_is_a_value_not_an_option(run_bikemodels):
+    code, out, err = run_bikemodels("stability", "--speeds", "-2:2:1", "--format", "json")
     assert code == 0, err
     data = json.loads(out)
     assert data["speeds"] == [-2.0, -1.0, 0.0, 1.0, 2.0]

@@ -1,15 +1,15 @@
 """Bad input to `bikemodels stability` and its API: refused clearly, never a hang.
 
-Table-driven (issue 7 items 2-4). The CLI runs in a subprocess per case
-with a timeout: exit code 2, exactly one line on stderr naming what was
-wrong, nothing on stdout, no file left behind. The API cases run in
-process: the error names the user's parameter, never an internal matrix.
+Table-driven (issue 7 items 2-4). The CLI runs in process, through
+``bikemodels.cli.main``: exit code 2, exactly one line on stderr naming what
+was wrong, nothing on stdout, no file left behind. Special files (a FIFO,
+/dev/zero) need no subprocess with a timeout: the readers refuse any file
+that is not regular before they open it. The API cases: the error names the
+user's parameter, never an internal matrix.
 """
 import json
 import math
 import os
-import subprocess
-import sys
 import time
 import warnings
 
@@ -23,9 +23,8 @@ from tests.paths import DATA
 
 BENCH_TOML = (DATA / "params" / "benchmark.toml").read_text()
 BROWSER = DATA / "bicycleparameters" / "BrowserBenchmark.txt"
-# Generous for a loaded 2-core machine; a case typically takes 1-2 s, the
-# interpreter start included. A hang (a pipe read for ever, a 1e8-speed
-# scan) would hit it.
+# Generous for a loaded 2-core machine; a case typically takes well under a
+# second. A 1e8-speed scan would hit it.
 TIMEOUT = 60.0
 
 
@@ -130,15 +129,14 @@ CLI_CASES = [
 
 @pytest.mark.parametrize("argv, needle", [c[1:] for c in CLI_CASES],
                          ids=[c[0] for c in CLI_CASES])
-def test_cli_bad_input(tmp_path, subprocess_env, argv, needle):
+def test_cli_bad_input(run_bikemodels, tmp_path, monkeypatch, argv, needle):
     work = tmp_path / "work"
     work.mkdir()
+    monkeypatch.chdir(work)
     args = argv(tmp_path)
     before = sorted(p.name for p in tmp_path.rglob("*"))
     start = time.monotonic()
-    proc = subprocess.run([sys.executable, "-m", "bikemodels", "stability", *args],
-                          capture_output=True, text=True, cwd=work, env=subprocess_env,
-                          timeout=TIMEOUT)
+    proc = run_bikemodels("stability", *args)
     elapsed = time.monotonic() - start
     assert proc.returncode == 2, (proc.returncode, proc.stderr[-2000:])
     assert proc.stdout == ""
@@ -151,11 +149,10 @@ def test_cli_bad_input(tmp_path, subprocess_env, argv, needle):
     assert elapsed < TIMEOUT
 
 
-def test_good_input_warns_once_on_one_line(subprocess_env, tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "bikemodels", "stability", "--params",
-                           str(BROWSER), "--rear-crown", "0.01", "--format", "json"],
-                          capture_output=True, text=True, cwd=tmp_path, env=subprocess_env,
-                          timeout=TIMEOUT)
+def test_good_input_warns_once_on_one_line(run_bikemodels, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    proc = run_bikemodels("stability", "--params", str(BROWSER), "--rear-crown", "0.01",
+                          "--format", "json")
     assert proc.returncode == 0, proc.stderr
     lines = proc.stderr.splitlines()
     assert len(lines) == 1 and "warning" in lines[0] and "rear frame" in lines[0], lines
