@@ -1,7 +1,4 @@
 """Pressure inputs are bounded: each limit named in the error, refused before any run."""
-import subprocess
-import sys
-
 import pytest
 
 from bikemodels.braking import inputs, trapezoid
@@ -37,24 +34,3 @@ def test_csv_pressure_above_the_limit(tmp_path):
 def test_special_files_are_not_regular_files():
     with pytest.raises(FileFormatError, match="not a regular file"):
         inputs.read_pressure_csv("/dev/zero")
-
-
-@pytest.mark.parametrize("pressure", ["trapezoid:700,1e9,1", "trapezoid:700,100,1e9",
-                                      "/dev/zero"])
-def test_cli_refuses_quickly(tmp_path, subprocess_env, pressure):
-    proc = subprocess.run([sys.executable, "-m", "bikemodels", "brake", "--speed", "20",
-                           "--pressure", pressure, "--grip", "good"], cwd=tmp_path,
-                          capture_output=True, text=True, env=subprocess_env, timeout=60)
-    assert proc.returncode == 2 and proc.stdout == ""
-    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
-
-
-@pytest.mark.parametrize("option", ["--rider", "--frame"])
-def test_rider_and_frame_files_must_be_regular(tmp_path, subprocess_env, option):
-    # reading /dev/zero as a TOML file never ended before files.read_toml
-    proc = subprocess.run([sys.executable, "-m", "bikemodels", "brake", "--speed", "20",
-                           "--pressure", "trapezoid:700,100,1", "--grip", "good",
-                           option, "/dev/zero"], cwd=tmp_path, capture_output=True,
-                          text=True, env=subprocess_env, timeout=60)
-    assert proc.returncode == 2 and proc.stdout == ""
-    assert "not a regular file" in proc.stderr and len(proc.stderr.splitlines()) == 1

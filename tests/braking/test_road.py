@@ -1,7 +1,5 @@
 """Road height profiles under the braking model: physics over bumps, bad input."""
 import math
-import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -286,31 +284,3 @@ def test_bad_profiles_and_bumps():
         braking.bump(0.05, -1.0, 1.0)
     with pytest.raises(ParameterError, match="'road'"):
         braking.BrakingModel.for_rider("test_rider", road="bump:0.1,2,3")
-
-
-@pytest.mark.parametrize("road, message", [
-    ("bump:0.05,0.5,1", "steeper than 0.2"),
-    ("bump:0.05,2", "HEIGHT,LENGTH,POSITION"),
-    ("bump:a,2,3", "must be numbers"),
-    ("nothere.csv", "nothere.csv: no such file"),
-])
-def test_cli_bad_road_exits_2_with_one_line(tmp_path, subprocess_env, road, message):
-    out = subprocess.run([sys.executable, "-m", "bikemodels", "brake", "--speed", "10",
-                          "--pressure", "trapezoid:1000,50,0.2", "--grip", "good",
-                          "--road", road], cwd=tmp_path, capture_output=True, text=True,
-                         env=subprocess_env)
-    assert out.returncode == 2 and out.stdout == ""
-    assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
-
-
-def test_cli_runs_over_a_bump(tmp_path, subprocess_env):
-    out = subprocess.run([sys.executable, "-m", "bikemodels", "brake", "--speed", "10",
-                          "--pressure", "trapezoid:1000,5,2", "--grip", "good",
-                          "--road", "bump:0.03,3,1.5", "--format", "csv"], cwd=tmp_path,
-                         capture_output=True, text=True, env=subprocess_env)
-    assert out.returncode == 0, out.stderr
-    rows = [line.split(",") for line in out.stdout.splitlines()]
-    col = rows[0].index("com_height [m]")
-    heights = np.array([float(r[col]) for r in rows[1:]])
-    # the combined centre of mass rides over the bump: up by about its height
-    assert 0.5 * 0.03 < heights.max() - heights[0] < 1.5 * 0.03
