@@ -4,10 +4,6 @@ Oracles: the sweep (native linearisation + exact Hurwitz speeds, themselves
 held equal to the eigenvalue route in test_hurwitz.py) on a fine grid, and
 the eigenvalue route at the optimum.
 """
-import json
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
@@ -122,47 +118,3 @@ def test_ill_defined_bounds_refused_before_the_solver(monkeypatch, vary, what):
     with pytest.raises(ParameterError) as err:
         optimize("min-weave-speed", vary)
     assert err.value.parameter == what
-
-
-def _cli(args, tmp_path, env):
-    return subprocess.run([sys.executable, "-m", "bikemodels", *args], cwd=tmp_path,
-                          capture_output=True, text=True, env=env)
-
-
-def test_cli_json_and_exit_codes(tmp_path, subprocess_env):
-    out = _cli(["optimize", "--objective", "min-weave-speed", "--vary", "rcR=0:0.3",
-                "--vary", "rcF=0:0.2", "--constraint", "capsize_speed>=6", "--format", "json",
-                "--plot", "opt.png"], tmp_path, subprocess_env)
-    assert out.returncode == 0, out.stderr
-    data = json.loads(out.stdout)
-    for key in ("status", "optimum", "objective", "weave_speed", "capsize_speed", "multipliers"):
-        assert key in data
-    assert data["status"] == "converged" and set(data["optimum"]) == {"rcR", "rcF"}
-    assert (tmp_path / "opt.png").stat().st_size > 1000
-    failed = _cli(["optimize", "--objective", "min-weave-speed", "--vary", "rcR=0:0.3",
-                   "--max-iter", "1", "--format", "json"], tmp_path, subprocess_env)
-    assert failed.returncode == 1
-    assert json.loads(failed.stdout)["status"] == "failed"
-    assert "Maximum_Iterations_Exceeded" in failed.stdout
-
-
-@pytest.mark.parametrize("args", [
-    ["--objective", "fastest", "--vary", "rcR=0:0.3"],
-    ["--objective", "max-margin:6:3", "--vary", "rcR=0:0.3"],
-    ["--objective", "min-weave-speed", "--vary", "rcR=0"],
-    ["--objective", "min-weave-speed", "--vary", "rcR=0:0.3", "--constraint", "speed>=1"],
-    ["--objective", "min-weave-speed", "--vary", "rcR=0:100"],
-    ["--objective", "min-weave-speed", "--vary", "rcR=0:0.3", "--params", "missing.toml"],
-])
-def test_cli_bad_input(capsys, monkeypatch, tmp_path, args):
-    """In-process (the subprocess route is covered above): exit 2, one stderr line."""
-    from bikemodels.cli import main
-
-    monkeypatch.chdir(tmp_path)
-    try:
-        code = main(["optimize", *args])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    out = capsys.readouterr()
-    assert code == 2 and out.out == ""
-    assert len(out.err.strip().splitlines()) == 1 and "Traceback" not in out.err

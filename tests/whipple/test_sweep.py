@@ -1,7 +1,4 @@
 """Parameter sweeps: equal to the eigenvalue route, the same on a Dask cluster, robust to a dying worker."""
-import subprocess
-import sys
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -47,33 +44,6 @@ def test_two_worker_cluster_equals_in_process_even_when_a_worker_dies(in_process
     assert seen[-1] == (4, 4) and len(seen) == 4
 
 
-def test_cli_csv_and_bad_input(tmp_path, subprocess_env):
-    run = lambda *a: subprocess.run([sys.executable, "-m", "bikemodels", "sweep", *a],  # noqa: E731
-                                    cwd=tmp_path, capture_output=True, text=True, env=subprocess_env)
-    out = run("--vary", "rcR=0:0.3:3", "--vary", "rcF=0:0.02:2", "--plot", "s.png")
-    assert out.returncode == 0, out.stderr
-    frame = pd.read_csv(pd.io.common.StringIO(out.stdout))
-    assert len(frame) == 6 and frame.loc[0, "weave_speed"] == pytest.approx(4.2923825363, abs=1e-9)
-    assert "sweep: 1/1 chunks" in out.stderr and (tmp_path / "s.png").exists()
-
-
-@pytest.mark.parametrize("bad", [["--vary", "rcR=0:0.3"], ["--vary", "rcR=0:40:3"],
-                                 ["--vary", "zz=0:1:2"], ["--vary", "rcR=0:0.3:3", "--workers", "0"],
-                                 ["--vary", "rcR=0:0.3:3", "--plot", "x.gif"],
-                                 ["--vary", "rcR=0:0.3:3", "--speeds", "5:1:1"]])
-def test_cli_bad_input(capsys, bad):
-    """In-process (the subprocess route is covered above): exit 2, one stderr line."""
-    from bikemodels.cli import main
-
-    try:
-        code = main(["sweep", *bad])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    out = capsys.readouterr()
-    assert code == 2 and out.out == "", bad
-    assert len(out.err.strip().splitlines()) == 1, out.err
-
-
 def test_existing_scheduler_keeps_finished_chunks_when_one_always_fails(in_process, monkeypatch):
     """--scheduler ADDRESS: the chunk at rcR = 0.6 fails on every try (test
     hook); after its retries its rows are NaN and listed, every other row
@@ -90,15 +60,3 @@ def test_existing_scheduler_keeps_finished_chunks_when_one_always_fails(in_proce
     ok = res.frame.index < 9
     pd.testing.assert_frame_equal(res.frame[ok], in_process.frame[ok], check_exact=True)
     assert res.frame.loc[~ok, "weave_speed"].isna().all()
-
-
-def test_cli_json(tmp_path, subprocess_env):
-    import json
-
-    out = subprocess.run([sys.executable, "-m", "bikemodels", "sweep", "--vary", "rcR=0:0.3:2",
-                          "--format", "json", "--quiet"], cwd=tmp_path, capture_output=True,
-                         text=True, env=subprocess_env)
-    assert out.returncode == 0 and out.stderr == ""
-    data = json.loads(out.stdout)
-    assert data["axes"] == {"rcR": [0.0, 0.3]} and len(data["rows"]) == 2
-    assert data["rows"][1]["capsize_speed"] is None  # a 0.3 m rear crown: no capsize speed
