@@ -1,18 +1,10 @@
-"""Bad input to the tyre library and to ``bikemodels tyre``: refused by name,
-never a NaN, a traceback or a hang.
+"""Bad input to the tyre library: refused by name, never a NaN or a hang.
 
-The CLI cases run ``bikemodels tyre`` in subprocesses (cwd away from the
-checkout, a timeout each) and hold every one to the project's rule: exit
-code 2, exactly one line on stderr naming what was wrong, nothing on stdout.
+The same through ``bikemodels tyre``: tests/cli/test_tyre_bad_input.py.
 """
-import json
 import math
 import os
-import shutil
-import subprocess
-import sys
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -27,7 +19,6 @@ from tests.paths import TIR_DIR
 VW = TIR_DIR / "chrono_mf_185_80R14.tir"
 MF61 = TIR_DIR / "briann92_mf61_example.tir"
 COMPLETE = [BICYCLE_TYRE_PATH, VW, MF61, TIR_DIR / "chrono_335_65R22_5_G275MSA_60psi.tir"]
-TIMEOUT = 30.0  # s per command: each should take about one second (Python start-up)
 
 
 def _replaced(text, key, value):
@@ -69,94 +60,6 @@ def files(tmp_path_factory):
         os.mkfifo(paths["fifo"])
     paths["folder"] = folder
     return paths
-
-
-def _cli(args, cwd):
-    exe = shutil.which("bikemodels", path=os.path.dirname(sys.executable)) or "bikemodels"
-    return subprocess.run([exe, "tyre", *map(str, args)], cwd=cwd, capture_output=True,
-                          text=True, timeout=TIMEOUT)
-
-
-# (id, arguments with {bike}, {vw} or {name} for a file of the fixture, words in the error)
-BAD_CLI = [
-    ("missing file", ["{folder}/nope.tir"], "no such file"),
-    ("a directory", ["{folder}"], "a directory"),
-    ("dev zero", ["/dev/zero"], "not a regular file"),
-    ("named pipe", ["{fifo}"], "not a regular file"),
-    ("file above the size limit", ["{big}"], "MAX_TIR_BYTES"),
-    ("binary garbage", ["{garbage}"], "garbage.tir"),
-    ("huge load", ["{bike}", "--fz", "1e200"], "'--fz'"),
-    ("huge slip", ["{bike}", "--kappa", "1e308"], "'--kappa'"),
-    ("overflowing load", ["{bike}", "--fz", "1e400"], "not a finite number"),
-    ("400-digit load", ["{bike}", "--fz", "9" * 400], "'--fz'"),
-    ("negative load", ["{bike}", "--fz", "-5"], "must not be negative"),
-    ("empty load list", ["{bike}", "--fz", ""], "'--fz'"),
-    ("too many loads", ["{bike}", "--fz", ",".join(["500"] * 51)], "at most 50"),
-    ("too many slips", ["{bike}", "--kappa", ",".join(["0.1"] * 10_001)], "at most 10000"),
-    ("nan slip", ["{bike}", "--kappa", "nan"], "'--kappa'"),
-    ("no grip at a huge load", ["{vw}", "--fz", "100000"], "'--fz'"),
-    ("plot format", ["{bike}", "--plot", "{folder}/a.xyz"], ".png"),
-    ("plot folder", ["{bike}", "--plot", "{folder}/no/such/a.png"], "no such folder"),
-    ("PKX3 = 1e300", ["{pkx3}"], "'PKX3'"),
-    ("PKX1 = -20", ["{pkx1}"], "push forward"),
-    ("PDX1 = 1e300", ["{pdx1_huge}"], "'PDX1'"),
-    ("strict, truncated", ["{truncated}", "--strict"], "PKX2"),
-    ("unknown grip", ["{bike}", "--grip", "ice"], "--grip"),
-    ("unknown format", ["{bike}", "--format", "xml"], "--format"),
-    ("unknown option", ["{bike}", "--speed", "3"], "--speed"),
-]
-
-
-def test_bad_command_lines(files, tmp_path):
-    names = {k: v for k, v in files.items()} | {"bike": BICYCLE_TYRE_PATH, "vw": VW}
-    cases = [case for case in BAD_CLI if "{fifo}" not in case[1] or "fifo" in files]
-
-    def one(case):
-        label, args, words = case
-        return label, words, _cli([a.format(**names) for a in args], tmp_path)
-
-    with ThreadPoolExecutor(max_workers=2) as pool:  # two cores
-        results = list(pool.map(one, cases))
-    failures = []
-    for label, words, proc in results:
-        lines = proc.stderr.splitlines()
-        if not (proc.returncode == 2 and proc.stdout == "" and len(lines) == 1
-                and words in proc.stderr and "Traceback" not in proc.stderr
-                and ("nan" not in proc.stderr.lower() or label == "nan slip")):
-            failures.append(f"{label}: exit {proc.returncode}, stdout {proc.stdout[:80]!r}, "
-                            f"stderr {proc.stderr[-300:]!r}")
-    assert not failures, "\n".join(failures)
-    assert not (tmp_path / "a.xyz").exists() and not (files["folder"] / "a.xyz").exists()
-
-
-def test_huge_load_names_the_load_not_pdx1(tmp_path):
-    proc = _cli([VW, "--fz", "100000"], tmp_path)
-    assert proc.returncode == 2
-    assert "'--fz'" in proc.stderr and "100000 N" in proc.stderr
-    assert "parameter 'PDX1'" not in proc.stderr
-
-
-def test_truncated_file_warns_in_one_line_and_still_answers(files, tmp_path):
-    proc = _cli([files["truncated"], "--fz", "3800", "--kappa=-0.1", "--format", "json"],
-                tmp_path)
-    assert proc.returncode == 0, proc.stderr
-    lines = proc.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("bikemodels tyre: warning:")
-    for key in ("PKX2", "PKX3", "PHX1", "PHX2", "PVX1", "PVX2", "PTX1", "QSY1"):
-        assert key in lines[0]
-    json.loads(proc.stdout)
-
-
-def test_json_is_strict_json_and_plot_says_where(tmp_path):
-    target = tmp_path / "fx.svg"
-    proc = _cli([BICYCLE_TYRE_PATH, "--format", "json", "--kappa", f"-{SLIP_LIMIT:g},0,"
-                 f"{SLIP_LIMIT:g}", "--fz", f"0,{LOAD_LIMIT * 500:g}", "--plot", target],
-                tmp_path)
-    assert proc.returncode == 0, proc.stderr
-    data = json.loads(proc.stdout, parse_constant=lambda name: pytest.fail(f"{name} in JSON"))
-    assert np.all(np.isfinite(data["fx"]))
-    assert proc.stderr == f"plot written to {target}\n"
-    assert target.read_bytes().lstrip().startswith(b"<?xml")
 
 
 def test_default_slips_show_the_driving_peak():
