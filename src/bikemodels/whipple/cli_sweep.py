@@ -6,13 +6,11 @@ or on a running one with ``--scheduler ADDRESS``; progress on stderr.
 from __future__ import annotations
 
 import json
-
-import numpy as np
 import sys
 
+# Light modules only: numpy, the sweep (pandas, Dask) and the model are
+# imported by run(), so that `bikemodels --help` starts fast.
 from ..errors import BikemodelsError
-from .parameters import WhippleParameters
-from .readers import load_parameters
 
 
 def add_parser(subparsers):
@@ -35,7 +33,11 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
+    import numpy as np
+
     from .cli import parse_speeds
+    from .parameters import WhippleParameters
+    from .readers import load_parameters
     from .design_space import parse_axes
     from .sweep import _progress_printer, sweep
     from .sweep_plot import check_plot_path, plot_sweep
