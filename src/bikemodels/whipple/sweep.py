@@ -163,8 +163,10 @@ def _on_dask(task, chunks, base_values, names, speeds, workers, scheduler, retri
             client = Client(cluster)
             where = f"local cluster of {workers} workers"
         with client:
-            speeds_f = client.scatter(speeds, broadcast=True)
-            futures = {client.submit(task, base_values, names, c, speeds_f,
+            # The speeds travel with each task, like its chunk: scattered
+            # once, they lived on the workers only, and a worker that died
+            # took them along, failing every chunk (all rows NaN).
+            futures = {client.submit(task, base_values, names, c, speeds,
                                      retries=retries, pure=False): k
                        for k, c in enumerate(chunks)}
             parts = [None] * len(chunks)
