@@ -59,12 +59,6 @@ from .spec import Event, Lookup, ModelSpec, Output, Quantity
 
 NAME = "braking_ebike"
 
-# The hand-angle and foot-angle closures are linear with constant coefficients
-# (sums of joint angles). True states them at the velocity level (the
-# integrators keep such linear invariants up to round-off), the workaround
-# used while the derivation needed a nonholonomic row; False (used) states
-# all six closures as holonomic h(q) = 0.
-ANGLE_CLOSURES_AT_VELOCITY_LEVEL = False
 TWO_OVER_PI = sm.Float(2 / math.pi, 17)  # a number: strict C99 has no M_PI
 
 _FRAME = "frame axes from the rear hub A"
@@ -507,20 +501,13 @@ def build() -> ModelSpec:
     F += generalized(-T_F, U["theta_F"]) + generalized(T_drive - T_R, U["theta_R"])
 
     # -- closures --
+    # All six are holonomic, h(q) = 0: the grip and the ball of the foot on
+    # their points, the hand's and the foot's angle fixed in the frame.
     position_closure = list(grip_pt - grip) + list(ball_pt - pedal)
     angle_closure = [psi_hd - P["psi_hand"], psi_ft - P["psi_foot"]]
-    if ANGLE_CLOSURES_AT_VELOCITY_LEVEL:
-        holonomic = position_closure
-        holonomic_names = ["hand_x", "hand_z", "foot_x", "foot_z"]
-        nonholonomic = [vel(a) for a in angle_closure]
-        nonholonomic_names = ["hand_angle_rate", "foot_angle_rate"]
-        dependent_q = ["shoulder", "elbow", "hip", "knee"]
-    else:
-        holonomic = position_closure + angle_closure
-        holonomic_names = ["hand_x", "hand_z", "foot_x", "foot_z", "hand_angle", "foot_angle"]
-        nonholonomic, nonholonomic_names = [], []
-        dependent_q = ["shoulder", "elbow", "hip", "knee", "wrist", "ankle"]
-    dependent_u = ["shoulder", "elbow", "hip", "knee", "wrist", "ankle"]
+    holonomic = position_closure + angle_closure
+    holonomic_names = ["hand_x", "hand_z", "foot_x", "foot_z", "hand_angle", "foot_angle"]
+    dependent = ["shoulder", "elbow", "hip", "knee", "wrist", "ankle"]
 
     # -- outputs --
     sensor = world(pt("das_x", "das_z"))
@@ -597,10 +584,10 @@ def build() -> ModelSpec:
         inputs=inputs,
         holonomic=dyn(holonomic),
         holonomic_names=holonomic_names,
-        nonholonomic=dyn(nonholonomic),
-        nonholonomic_names=nonholonomic_names,
-        dependent_coordinates=[idx.index(name) for name in dependent_q],
-        dependent_speeds=[idx.index(name) for name in dependent_u],
+        nonholonomic=[],
+        nonholonomic_names=[],
+        dependent_coordinates=[idx.index(name) for name in dependent],
+        dependent_speeds=[idx.index(name) for name in dependent],
         mass_matrix=sm.Matrix(n, n, dyn(list(M))),
         forcing=sm.Matrix(dyn(list(F))),
         energy=dyn([kinetic + potential])[0],
