@@ -60,9 +60,9 @@ def _slot_docs(quantities):
     return [f"{q.name} [{q.unit}]: {q.meaning}" for q in quantities]
 
 
-def _matrix_block(name, matrix, doc, unit=""):
+def _matrix_block(name, matrix, doc, unit="", slot_names=None):
     matrix = sm.Matrix(matrix)
-    return Block(name, matrix.shape, list(matrix), doc, unit)
+    return Block(name, matrix.shape, list(matrix), doc, unit, slot_names)
 
 
 def build_programs(spec):
@@ -102,25 +102,27 @@ def build_programs(spec):
         ]),
         build_program("holonomic", "Holonomic constraint residuals h(q) and their gradient.",
                       [arg_q, arg_p], [
-                          _matrix_block("residual", terms.holonomic, "h(q)", "m"),
+                          _matrix_block("residual", terms.holonomic, "h(q)", "m",
+                                        spec.holonomic_names),
                           _matrix_block("gradient", derive._jacobian(terms.holonomic, syms.q), "dh/dq"),
                       ]),
         build_program("energy", "Total mechanical energy (kinetic plus gravitational).",
                       [arg_q, arg_u, *arg_x, *([arg_r] if spec.lookups else []), arg_p],
-                      [Block("energy", (1,), [terms.energy], "T + V", "J")]),
+                      [Block("energy", (1,), [terms.energy], "T + V", "J", ["energy"])]),
     ]
     for extra in spec.extra_outputs:
         exprs = [derive._plain(e, syms) for e in extra.expressions]
         programs.append(build_program(extra.name, extra.doc, [arg_q, arg_u, *arg_x, arg_r, arg_p],
                                       [Block(extra.name, extra.shape, exprs, extra.doc,
-                                             extra.unit)]))
+                                             extra.unit, extra.slot_names)]))
     if spec.events:
         exprs = [derive._plain(ev.expression, syms) for ev in spec.events]
         doc = "; ".join(f"{ev.name}: {ev.doc}" if ev.doc else ev.name for ev in spec.events)
         programs.append(build_program("events", "Event functions (zero crossings located by "
                                       "the integrators): " + doc,
                                       [arg_q, arg_u, *arg_x, arg_r, arg_p],
-                                      [Block("events", (len(exprs),), exprs, doc)]))
+                                      [Block("events", (len(exprs),), exprs, doc, "",
+                                             [ev.name for ev in spec.events])]))
     if spec.lookups:
         arg_r_inputs = Argument("r", r, _slot_docs(spec.inputs))
         doc = "; ".join(f"{lk.name}: {lk.doc}" if lk.doc else lk.name for lk in spec.lookups)
@@ -128,7 +130,8 @@ def build_programs(spec):
                                       "(the native layer interpolates the tables there): "
                                       + doc, [arg_q, arg_u, *arg_x, arg_r_inputs, arg_p],
                                       [Block("lookup_arguments", (len(spec.lookups),),
-                                             terms.lookup_arguments, doc)]))
+                                             terms.lookup_arguments, doc, "",
+                                             [lk.name for lk in spec.lookups])]))
     if spec.equilibrium is not None:
         if spec.lookups:
             raise ValueError(f"{spec.name}: exact linearisation with table lookups is not "
@@ -136,8 +139,9 @@ def build_programs(spec):
         lin = derive.linear_terms(spec, terms)
         speed = Argument("u", [lin.speed], ["v [m/s]: reference forward speed"])
         blocks = [
-            Block("q0", (n,), lin.q0, "equilibrium coordinates"),
-            Block("u0", (n,), lin.u0, "equilibrium speeds"),
+            Block("q0", (n,), lin.q0, "equilibrium coordinates", "",
+                  [c.name for c in spec.coordinates]),
+            Block("u0", (n,), lin.u0, "equilibrium speeds", "", [c.name for c in spec.speeds]),
             _matrix_block("mass_matrix", lin.mass_matrix, "M(q0)"),
             _matrix_block("forcing", lin.forcing, "F(q0, u0, 0)"),
             _matrix_block("forcing_dq", lin.forcing_dq, "dF/dq at the equilibrium"),
@@ -192,12 +196,15 @@ def _tables(spec):
 
 
 def _function_entry(prog):
-    """A program's manifest entry: output size, operation count, block layout."""
+    """A program's manifest entry: output size, operation count, block layout
+    (with the name of each output slot where the block names them)."""
     return {
         "size": prog.size,
         "operations": prog.operation_count(),
         "blocks": [{"name": b.name, "offset": off, "shape": list(b.shape),
-                    "unit": b.unit, "doc": b.doc} for b, off in prog.offsets()],
+                    "unit": b.unit, "doc": b.doc,
+                    **({"slot_names": list(b.slot_names)} if b.slot_names else {})}
+                   for b, off in prog.offsets()],
     }
 
 

@@ -28,6 +28,12 @@ class Block:
     expressions: list
     doc: str
     unit: str = ""
+    slot_names: list | None = None  # one name per expression, where the slots have names
+
+    def __post_init__(self):
+        if self.slot_names is not None and len(self.slot_names) != len(self.expressions):
+            raise ValueError(f"block {self.name}: {len(self.slot_names)} slot names for "
+                             f"{len(self.expressions)} expressions")
 
 
 @dataclass

@@ -75,6 +75,20 @@ class NativeModelError(ValueError):
     """The native solver could not evaluate the model at this state."""
 
 
+class OutputSlots(dict):
+    """{slot name: index in the flat output} of one generated function (the
+    manifest's slot names); a name it does not have is refused with a
+    KeyError naming it, the function and the names it has."""
+
+    def __init__(self, str function, slots):
+        super().__init__(slots)
+        self.function = function
+
+    def __missing__(self, name):
+        raise KeyError(f"generated function {self.function!r} has no output slot {name!r}; "
+                       f"have {list(self)}")
+
+
 cdef inline void _check(int status, str what) except *:
     if status < 0:
         raise NativeModelError(f"{what}: {_ERRORS.get(status, 'error %d' % status)}")
@@ -286,8 +300,20 @@ cdef class NativeModel:
     def event_names(self):
         return [item["name"] for item in self.manifest.get("events", [])]
 
+    def output_slots(self, str name):
+        """Where each named slot of the generated function ``name`` sits in its
+        flat output (``evaluate``; columns of ``evaluate_rows``): an
+        ``OutputSlots`` {slot name: index}, from the manifest's blocks that
+        name their slots (matrix blocks such as the mass matrix do not)."""
+        if name not in _FUNCTIONS:
+            raise KeyError(f"no generated function {name!r}; have {sorted(_FUNCTIONS)}")
+        return OutputSlots(name, {slot: block["offset"] + k
+                                  for block in _MANIFEST["functions"][name]["blocks"]
+                                  for k, slot in enumerate(block.get("slot_names", ()))})
+
     def evaluate(self, str name, q=None, u=None, r=None, p=None, x=None):
-        """Raw output of one generated function (flat array, see the header)."""
+        """Raw output of one generated function (flat array, see the header;
+        ``output_slots`` names its entries)."""
         if name not in _FUNCTIONS:
             raise KeyError(f"no generated function {name!r}; have {sorted(_FUNCTIONS)}")
         index, size = _FUNCTIONS[name]
