@@ -51,8 +51,9 @@ import common  # noqa: F401,E402  (makes the checkout's codegen/ importable, by 
 ROOT = Path(__file__).resolve().parents[1]
 
 from bikemodels.braking import BrakingModel, Manoeuvre, run, trapezoid  # noqa: E402
-from bikemodels.braking.manoeuvre import (  # noqa: E402
-    _input_table, absolute_tolerances, input_function)
+from bikemodels.braking.manoeuvre import _input_table  # noqa: E402
+from bikemodels.braking.signals import input_function  # noqa: E402
+from bikemodels.braking.tolerances import absolute_tolerances  # noqa: E402
 
 KMH, BAR = 1 / 3.6, 1e5
 RTOL, ATOL = 1e-6, 1e-8

@@ -44,13 +44,13 @@ def test_signals_from_the_integrators_warm_starts_match_the_chained_projection(n
     its last right-hand side before each row), not in a chain: the same
     branch of the loop closures, the same signals, whether the bike stands
     on its nose or not."""
-    from bikemodels.braking import manoeuvre
+    from bikemodels.braking import manoeuvre, signals
     model, res = nose_over
     times = res.signals.time.to_numpy()
-    inputs = manoeuvre.input_function(*manoeuvre._input_table(
+    inputs = signals.input_function(*manoeuvre._input_table(
         Manoeuvre(20 * KMH, trapezoid(1500 * BAR, 100 * BAR, 1.0), free_roll=0.1), -0.1))
     eq = model.static_equilibrium()
-    chained = manoeuvre._signals(model, times, res.states, inputs, eq.q)
+    chained = signals.signal_columns(model, times, res.states, inputs, eq.q)
     for name, column in chained.items():
         np.testing.assert_allclose(res.signals[name], column, rtol=1e-9, atol=1e-9,
                                    err_msg=name)

@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 from bikemodels.braking import BrakingModel, Manoeuvre, run, trapezoid
-from bikemodels.braking import model as braking_model
 from bikemodels.whipple.model import Whipple
 
 KMH = 1 / 3.6
@@ -162,10 +161,10 @@ def test_equilibrium_is_solved_again_for_changed_parameters():
 
 
 @pytest.mark.parametrize("rider", ["test_rider", "female_p5", "male_p95"])
-def test_levenberg_marquardt_finds_the_trust_region_root(rider, monkeypatch):
+def test_levenberg_marquardt_finds_the_trust_region_root(rider):
     model = BrakingModel.for_rider(rider, grip="good")
     fast = model.static_equilibrium()
-    monkeypatch.setattr(braking_model, "FAST_EQUILIBRIUM", False)
-    slow = BrakingModel.for_rider(rider, grip="good").static_equilibrium()
+    slow_q = model._solve_static(levenberg_marquardt_first=False)  # the trust region alone
+    slow = model._equilibrium(slow_q, np.zeros(model.n))
     assert np.max(np.abs(fast.q - slow.q)) < 1e-11  # measured 3e-13
     assert fast.wheel_loads == pytest.approx(slow.wheel_loads, rel=1e-12)

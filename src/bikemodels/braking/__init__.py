@@ -11,12 +11,14 @@ holds the parameters (frames, riders), the manoeuvre and its outputs.
     >>> res.events["rear_liftoff"], res.signals.head()
 """
 from .inputs import PressureSeries, parse_trapezoid, pressure_input, read_pressure_csv, trapezoid
-from .manoeuvre import DESCRIPTIONS, UNITS, BrakingResult, Manoeuvre, run
-from .model import BrakingModel, BrakingPlant, Equilibrium
+from .manoeuvre import BrakingResult, Manoeuvre, run
+from .model import BrakingModel, Equilibrium
 from .parameters import (BrakingParameters, Frame, assemble, load_frame, load_passive_rider,
                          solve_posture)
+from .plant import BrakingPlant
 from .riders import Rider, load_rider, load_riders, rider, rider_names
 from .road import RoadProfile, bump, read_road_csv, road_input
+from .signals import DESCRIPTIONS, UNITS
 
 __all__ = [
     "BrakingModel", "BrakingParameters", "BrakingPlant", "BrakingResult", "DESCRIPTIONS", "Equilibrium", "Frame",

@@ -1,4 +1,4 @@
-"""The braking model with its native solver: loops, static equilibrium, signals.
+"""The braking model with its native solver: loops, static equilibrium, starts.
 
     >>> from bikemodels.braking import BrakingModel
     >>> model = BrakingModel.for_rider("test_rider", grip="good")
@@ -7,7 +7,8 @@
 
 Coordinates and speeds follow the generated model (``coordinate_names``;
 codegen/braking_ebike.py documents each). The reduced state the integrators
-carry is [independent coordinates, independent speeds].
+carry is [independent coordinates, independent speeds, the tyres' transient
+slips]. Generated outputs are read by slot name (``native.output_slots``).
 """
 from __future__ import annotations
 
@@ -20,32 +21,16 @@ from scipy.optimize import least_squares, minimize
 from .._native import braking_ebike as _native
 from ..errors import BikemodelsError, ParameterError
 from .parameters import BrakingParameters, assemble
+from .plant import JACOBIAN_REUSE, BrakingPlant
 from .road import RoadProfile
+from .tolerances import absolute_tolerances
 
-FAST_EQUILIBRIUM = True  # Levenberg-Marquardt first (False: the bounded trust region only)
-
-# Absolute tolerances per state: a speed error du held for SPEED_TIME moves a
-# coordinate by du SPEED_TIME, so speeds get atol / SPEED_TIME (the same
-# position error as the coordinates' atol). 10 ms: the fastest modes the run
-# resolves (tyre, fork, rider joints, tens of Hz). Coordinates and the tyres'
-# transient slips keep atol. At atol 1e-8 this halves CVODE's steps in the
-# lock-up run (the rider's joint rates near zero were held to 1e-8 rad/s);
-# bench/bench_braking.py measures it against the scalar atol.
-SPEED_TIME = 0.01  # s
-# Calls of the fixed-step plant one difference Jacobian may serve (BrakingPlant).
-JACOBIAN_REUSE = 8
 # Steepest road under a hub where steady_rolling starts: its state (the body
 # at rest relative to the road) needs a level road; at 5.6 m/s a slope of
 # 1e-3 compresses a tyre at 5.6 mm/s, 6 N of tyre damping against ~800 N.
 LEVEL_START_SLOPE = 1e-3
-
-
-def absolute_tolerances(model: BrakingModel, atol: float) -> np.ndarray:
-    """atol per entry of the reduced state [q_ind, u_ind, x] (see SPEED_TIME)."""
-    nq, nu = len(model.ind_q), len(model.ind_u)
-    out = np.full(nq + nu + model.n_x, float(atol))
-    out[nq:nq + nu] = atol / SPEED_TIME
-    return out
+# Longest acceleration to the target speed (Manoeuvre accelerate=True).
+ACCELERATING_TIME_LIMIT = 60.0  # s
 
 
 @dataclass
@@ -62,6 +47,7 @@ class Equilibrium:
     fork_sag: float  # m
     tyre_deflections: tuple  # (rear, front) [m]
     closure_residual: float  # largest |closure| [m or rad]
+    g: float  # gravitational acceleration of the parameters [m/s^2]
 
     @property
     def wheelbase(self):
@@ -70,7 +56,7 @@ class Equilibrium:
     @property
     def nose_over_deceleration(self):
         """Quasi-static rear lift-off deceleration g c / h [m/s^2] (level road)."""
-        return 9.81 * self.com_to_front_contact / self.com_height
+        return self.g * self.com_to_front_contact / self.com_height
 
 
 class BrakingModel:
@@ -93,14 +79,12 @@ class BrakingModel:
         self.n = len(self.coordinate_names)
         self.ind_q = self.native.independent_coordinates
         self.ind_u = self.native.independent_speeds
-        self.state_names = ([self.coordinate_names[i] for i in self.ind_q]
-                            + [self.speed_names[i] for i in self.ind_u])
+        self.state_names = list(self.native.state_names)  # [q_ind, u_ind, x]
         self._i = {name: k for k, name in enumerate(self.coordinate_names)}
         self._pv = parameters.values
         self.n_x = self.native.n_x
-        self.total_mass = float(self.native.evaluate(
-            "points", q=np.zeros(self.n), p=self.p)[8])  # total mass [kg]
-        self.state_names = list(self.native.state_names)
+        points = self.native.evaluate("points", q=np.zeros(self.n), p=self.p)
+        self.total_mass = float(points[self.native.output_slots("points")["total_mass"]])  # kg
         self._static = None  # (bytes of p, standstill coordinates)
 
     @classmethod
@@ -113,7 +97,9 @@ class BrakingModel:
     # -- loops ---------------------------------------------------------
     def closure_residuals(self, q):
         """All six closures: hand x, z, foot x, z [m], hand and foot angle [rad]."""
-        return self.native.evaluate("holonomic", q=q, p=self.p)[:6]
+        slots = self.native.output_slots("holonomic")
+        closures = [slots[name] for name in self.native.manifest["constraints"]["holonomic"]]
+        return self.native.evaluate("holonomic", q=q, p=self.p)[closures]
 
     def close_loops(self, q, tol=1e-13, maxit=50):
         """q with shoulder, elbow, wrist, hip, knee, ankle solved from the six closures."""
@@ -155,7 +141,9 @@ class BrakingModel:
             q, u = self.rolling_state(q, speed)
         return self._equilibrium(q, u)
 
-    def _solve_static(self):
+    def _solve_static(self, levenberg_marquardt_first=True):
+        """Standstill coordinates; ``levenberg_marquardt_first=False`` skips the
+        fast first try (below) for the bounded trust region's own root."""
         # the free coordinates; their accelerations are the residual
         unknown = [self._i[k] for k in ("z", "pitch", "fork", "seat_x", "seat_z", "spine",
                                         "neck")]
@@ -164,6 +152,7 @@ class BrakingModel:
         q0[self._i["fork"]] = 0.01
         q0[self._i["seat_z"]] = -0.01
         zero_u = np.zeros(self.n)
+        energy = self.native.output_slots("energy")["energy"]
         state = {"q": q0}
 
         def residual(x):
@@ -189,7 +178,7 @@ class BrakingModel:
             except BikemodelsError:
                 return 1e9
             state["q"] = q
-            return self.native.evaluate("energy", q=q, u=zero_u, p=self.p)[0]
+            return self.native.evaluate("energy", q=q, u=zero_u, p=self.p)[energy]
 
         def newton(start):
             return least_squares(residual, start, xtol=1e-15, ftol=1e-15, gtol=1e-15,
@@ -201,7 +190,7 @@ class BrakingModel:
         # (tried and dropped: plain and damped Newton, which stall from the
         # rest posture). The trust region stays the fallback.
         ok = False
-        if FAST_EQUILIBRIUM:
+        if levenberg_marquardt_first:
             try:
                 sol = least_squares(residual, x0, xtol=1e-15, ftol=1e-15, gtol=1e-15,
                                     method="lm", x_scale=0.01)
@@ -232,9 +221,11 @@ class BrakingModel:
 
     def rolling_state(self, q, speed):
         """Speeds for rolling at ``speed`` [m/s] without slip in configuration q."""
-        tyres = self.native.evaluate("tyres", q=q, u=np.zeros(self.n), p=self.p).reshape(2, 7)
+        tyres = self.native.evaluate("tyres", q=q, u=np.zeros(self.n), p=self.p)
+        slots = self.native.output_slots("tyres")
         e = self._pv["e_contact"]
-        pos = [(d + math.sqrt(d * d + e * e)) / 2 for d in tyres[:, 3]]
+        pos = [(d + math.sqrt(d * d + e * e)) / 2
+               for d in tyres[[slots["rear_deflection"], slots["front_deflection"]]]]
         radius = [self._pv["R0"] - x for x in pos]
         ui = np.zeros(len(self.ind_u))
         names = [self.speed_names[i] for i in self.ind_u]
@@ -259,7 +250,9 @@ class BrakingModel:
         if self.road is None:
             return
         pts = self.native.evaluate("points", q=q, u=np.zeros(self.n), p=self.p)
-        for wheel, x in (("rear", pts[2]), ("front", pts[4])):
+        slots = self.native.output_slots("points")
+        for wheel in ("rear", "front"):
+            x = pts[slots[f"{wheel}_hub_x"]]
             slope = float(self.road.at(x)[1])
             if abs(slope) > LEVEL_START_SLOPE:
                 raise ParameterError(
@@ -299,6 +292,8 @@ class BrakingModel:
                    + list(range(nq + nu, len(y))))
         r = np.array([p_front, p_rear, T_drive], float)
         nat, p = self.native, self.p
+        tyre_slots = nat.output_slots("tyres")
+        slip_speeds = [tyre_slots["rear_vsx"], tyre_slots["front_vsx"]]
         guess = {"q": q}
 
         def residual(z):
@@ -311,7 +306,7 @@ class BrakingModel:
             # The tyres output is linear in u; at u' its Vsx entries are the
             # rates of the slip speeds (the body is at rest relative to the
             # road: only x moves, and nothing depends on x).
-            rates = nat.evaluate("tyres", q=qq, u=udot, x=x, p=p).reshape(2, 7)[:, 5]
+            rates = nat.evaluate("tyres", q=qq, u=udot, x=x, p=p)[slip_speeds]
             return np.concatenate([ydot[body_speeds], ydot[nq + nu:], rates])
 
         z = y[unknown].copy()
@@ -342,13 +337,18 @@ class BrakingModel:
         return y, q, u
 
     def _equilibrium(self, q, u):
-        tyres = self.native.evaluate("tyres", q=q, u=u, p=self.p).reshape(2, 7)
-        pts = self.native.evaluate("points", q=q, u=u, p=self.p)
-        com_x, com_z, rx, rz, fx, fz, _, _, mass = pts
-        return Equilibrium(q, u, (float(tyres[0, 0]), float(tyres[1, 0])), float(mass),
-                           float(com_z), float(fx - com_x), float(com_x - rx),
-                           float(q[self._i["fork"]]), (float(tyres[0, 3]), float(tyres[1, 3])),
-                           float(np.max(np.abs(self.closure_residuals(q)))))
+        nat = self.native
+        tyres, T = nat.evaluate("tyres", q=q, u=u, p=self.p), nat.output_slots("tyres")
+        pts, P = nat.evaluate("points", q=q, u=u, p=self.p), nat.output_slots("points")
+        return Equilibrium(q, u, (float(tyres[T["rear_fz"]]), float(tyres[T["front_fz"]])),
+                           float(pts[P["total_mass"]]), float(pts[P["com_z"]]),
+                           float(pts[P["front_hub_x"]] - pts[P["com_x"]]),
+                           float(pts[P["com_x"]] - pts[P["rear_hub_x"]]),
+                           float(q[self._i["fork"]]),
+                           (float(tyres[T["rear_deflection"]]),
+                            float(tyres[T["front_deflection"]])),
+                           float(np.max(np.abs(self.closure_residuals(q)))),
+                           float(self.p[self.parameter_names.index("g")]))  # p: what was solved
 
     # -- brake ---------------------------------------------------------
     def brake_torques(self, q, u, p_front, p_rear):
@@ -359,114 +359,43 @@ class BrakingModel:
         r[:, 0], r[:, 1] = p_front, p_rear
         out = self.native.evaluate_rows("brakes", q, u, self.p, x=np.zeros((q.shape[0], self.n_x)),
                                         r=r)
-        return out[:, 0], out[:, 1]
+        slots = self.native.output_slots("brakes")
+        return out[:, slots["front_torque"]], out[:, slots["rear_torque"]]
 
     def energy(self, q, u, x=None):
-        return float(self.native.evaluate("energy", q=q, u=u, p=self.p, x=x)[0])
+        out = self.native.evaluate("energy", q=q, u=u, p=self.p, x=x)
+        return float(out[self.native.output_slots("energy")["energy"]])
 
+    # -- starts ----------------------------------------------------------
+    def rolling_start(self, speed):
+        """(y, q): the reduced state and full coordinates rolling steadily at
+        ``speed`` [m/s] (``steady_rolling`` from the static equilibrium)."""
+        y, q, _ = self.steady_rolling(self.static_equilibrium().q, speed)
+        return y, q
 
-class BrakingPlant:
-    """Fixed-step plant for model-in-the-loop use: ``step(dt, p_front, p_rear,
-    T_drive) -> outputs`` advances by linearly implicit ROS2 steps of the
-    native machinery (``substeps`` per call): one difference Jacobian, one LU
-    and two right-hand sides per substep, no iteration. A substep whose error
-    estimate exceeds ``rtol`` / ``atol`` (per state as in the manoeuvre:
-    speeds atol / SPEED_TIME) is redone at half the step with a new Jacobian,
-    at most ``max_substeps`` per call (default 16 x substeps), so the cost of
-    a step is bounded (``rtol=0``: fixed cost, no control). Without the
-    control a step just off wheel lock can settle into a spurious cycle (the
-    Jacobian, taken where the brake's atan law saturates, misses its
-    stiffness). Under the control one Jacobian serves up to
-    ``jacobian_reuse`` calls (ROS2 keeps order 2 with an old one; a substep
-    it fails is redone with a new one before halving): through the lock-up
-    manoeuvre that is the same answer to 1e-6 with 1.6-2.9 x fewer
-    right-hand sides per call at 2-0.5 ms (bench/bench_braking.py).
-    Start it from ``BrakingModel.plant(speed)``."""
-
-    def __init__(self, model: BrakingModel, y0, q0, substeps=1, rtol=1e-3, atol=1e-6,
-                 max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
-        self.model = model
+    def accelerated_start(self, speed, drive_torque, rtol, atol):
+        """(y, q, t): from the static equilibrium, ``drive_torque`` [N m] on the
+        rear wheel until the bike reaches ``speed`` [m/s] at time t [s]
+        (CVODE; ``atol`` per state as ``absolute_tolerances``)."""
+        eq = self.static_equilibrium()
+        reach = self.native.event("state", "u_x", level=speed, direction=1, terminal=True,
+                                  name="target_speed")
         try:
-            self.native_plant = _native.Plant(model.native, y0, model.p, q_guess=q0,
-                                              substeps=substeps, rtol=rtol,
-                                              atol=absolute_tolerances(model, atol),
-                                              max_substeps=max_substeps,
-                                              jacobian_reuse=jacobian_reuse)
-        except (TypeError, ValueError) as exc:
-            raise BikemodelsError(f"plant: {exc}") from None
-
-    @property
-    def t(self):
-        return self.native_plant.t
-
-    def step(self, dt, p_front=0.0, p_rear=0.0, T_drive=0.0) -> dict:
-        for name, value in (("dt", dt), ("p_front", p_front), ("p_rear", p_rear)):
-            if not math.isfinite(value) or value < 0 or (name == "dt" and value == 0):
-                raise BikemodelsError(f"plant step: {name} must be "
-                                      f"{'positive' if name == 'dt' else 'non-negative'}, "
-                                      f"got {value!r}")
-        try:
-            self.native_plant.step(dt, [p_front, p_rear, T_drive])
+            _, info = self.native.integrate(
+                self.reduced(eq.q, eq.u), [0.0, ACCELERATING_TIME_LIMIT], self.p,
+                r=[0.0, 0.0, drive_torque], q_guess=eq.q, method="stiff", rtol=rtol,
+                atol=absolute_tolerances(self, atol), events=[reach],
+                max_step=self.road_max_step(speed))
         except ValueError as exc:
-            raise BikemodelsError(f"plant step: {exc}") from None
-        return self.outputs()
+            raise BikemodelsError(f"accelerating: {exc}") from None
+        if info["termination"] is None:
+            raise ParameterError("speed", f"not reached within {ACCELERATING_TIME_LIMIT:g} s "
+                                          f"at {drive_torque} N m")
+        return info["y_stop"], info["q_stop"], info["t_stop"]
 
-    def run(self, dt, steps, controller, user=None):
-        """Close the loop with a compiled controller (``bikemodels._native.
-        braking_ebike.CONTROLLER`` prototype; see ``Plant.run``): before each
-        step it reads t, y, q, u (``model.index(name)`` gives the q and u
-        entries; speeds in u, wheel speed (u[pitch] + u[theta_F]) R0) and
-        writes r = [p_front, p_rear, T_drive] (Pa, Pa, N m; pressures not
-        negative). Returns a DataFrame: time, the outputs of ``outputs()``
-        at each row, and the inputs held from that row on (the last row's
-        are NaN)."""
-        import pandas as pd
-        m = self.model
-        q_start = self.native_plant.q  # the first row's: a close warm start for the chain
-        try:
-            times, Y, R = self.native_plant.run(dt, steps, controller, user,
-                                                r_min=[0.0, 0.0, -math.inf])
-        except BikemodelsError:  # names the input already
-            raise
-        except (TypeError, ValueError) as exc:
-            raise BikemodelsError(f"plant run: {exc}") from None
-        inputs = np.vstack([R, np.full((1, R.shape[1]), np.nan)])
-        held = np.vstack([R, self.native_plant.r[None, :]])  # the last row: the inputs now
-        _, q, u, _ = m.native.state_derivative(Y, m.p, held, q_start, chain=True)
-        table = self._output_rows(times, q, u, Y[:, Y.shape[1] - m.n_x:])
-        table.update(p_front=inputs[:, 0], p_rear=inputs[:, 1], T_drive=inputs[:, 2])
-        return pd.DataFrame(table)
-
-    def outputs(self) -> dict:
-        pl = self.native_plant
-        y = pl.y
-        rows = self._output_rows(np.array([pl.t]), pl.q[None, :], pl.u[None, :],
-                                 y[None, len(y) - self.model.n_x:])
-        return {key: float(value[0]) for key, value in rows.items()}
-
-    def _output_rows(self, times, q, u, x) -> dict:
-        """The plant's outputs at rows of full q, u and first-order states x."""
-        m = self.model
-        tyres = m.native.evaluate_rows("tyres", q, u, m.p, x=np.ascontiguousarray(x))
-        R0, i = m.parameters.values["R0"], m.index
-        return {
-            "time": times, "vehicle_speed": u[:, i("x")],
-            "front_wheel_speed": (u[:, i("pitch")] + u[:, i("theta_F")]) * R0,
-            "rear_wheel_speed": (u[:, i("pitch")] + u[:, i("theta_R")]) * R0,
-            "pitch": q[:, i("pitch")], "pitch_rate": u[:, i("pitch")],
-            "fork_deflection": q[:, i("fork")],
-            "rear_lift_height": np.maximum(-tyres[:, 3], 0.0),
-            "front_load": tyres[:, 7], "rear_load": tyres[:, 0],
-        }
-
-
-def _plant(self, speed, substeps=1, rtol=1e-3, atol=1e-6, max_substeps=None,
-           jacobian_reuse=JACOBIAN_REUSE) -> BrakingPlant:
-    """A fixed-step plant started rolling steadily at ``speed`` [m/s] (``steady_rolling``
-    from the static equilibrium); the step control as in :class:`BrakingPlant`."""
-    eq = self.static_equilibrium()
-    y, q, _ = self.steady_rolling(eq.q, speed)
-    return BrakingPlant(self, y, q, substeps, rtol, atol, max_substeps, jacobian_reuse)
-
-
-BrakingModel.plant = _plant
+    def plant(self, speed, substeps=1, rtol=1e-3, atol=1e-6, max_substeps=None,
+              jacobian_reuse=JACOBIAN_REUSE) -> BrakingPlant:
+        """A fixed-step plant started rolling steadily at ``speed`` [m/s] (``steady_rolling``
+        from the static equilibrium); the step control as in :class:`BrakingPlant`."""
+        y, q = self.rolling_start(speed)
+        return BrakingPlant(self, y, q, substeps, rtol, atol, max_substeps, jacobian_reuse)

@@ -1,0 +1,105 @@
+"""The braking model as a fixed-step plant for model-in-the-loop use.
+
+Start it from ``BrakingModel.plant(speed)``; this module does not import the
+model (the model imports it).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._native import braking_ebike as _native
+from ..errors import BikemodelsError
+from .signals import body_signals
+from .tolerances import absolute_tolerances
+
+# Calls of the fixed-step plant one difference Jacobian may serve.
+JACOBIAN_REUSE = 8
+
+
+class BrakingPlant:
+    """Fixed-step plant for model-in-the-loop use: ``step(dt, p_front, p_rear,
+    T_drive) -> outputs`` advances by linearly implicit ROS2 steps of the
+    native machinery (``substeps`` per call): one difference Jacobian, one LU
+    and two right-hand sides per substep, no iteration. A substep whose error
+    estimate exceeds ``rtol`` / ``atol`` (per state as in the manoeuvre:
+    speeds atol / SPEED_TIME) is redone at half the step with a new Jacobian,
+    at most ``max_substeps`` per call (default 16 x substeps), so the cost of
+    a step is bounded (``rtol=0``: fixed cost, no control). Without the
+    control a step just off wheel lock can settle into a spurious cycle (the
+    Jacobian, taken where the brake's atan law saturates, misses its
+    stiffness). Under the control one Jacobian serves up to
+    ``jacobian_reuse`` calls (ROS2 keeps order 2 with an old one; a substep
+    it fails is redone with a new one before halving): through the lock-up
+    manoeuvre that is the same answer to 1e-6 with 1.6-2.9 x fewer
+    right-hand sides per call at 2-0.5 ms (bench/bench_braking.py).
+    Start it from ``BrakingModel.plant(speed)``."""
+
+    def __init__(self, model, y0, q0, substeps=1, rtol=1e-3, atol=1e-6,
+                 max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
+        self.model = model
+        self._tyre_slots = model.native.output_slots("tyres")  # read at every step
+        try:
+            self.native_plant = _native.Plant(model.native, y0, model.p, q_guess=q0,
+                                              substeps=substeps, rtol=rtol,
+                                              atol=absolute_tolerances(model, atol),
+                                              max_substeps=max_substeps,
+                                              jacobian_reuse=jacobian_reuse)
+        except (TypeError, ValueError) as exc:
+            raise BikemodelsError(f"plant: {exc}") from None
+
+    @property
+    def t(self):
+        return self.native_plant.t
+
+    def step(self, dt, p_front=0.0, p_rear=0.0, T_drive=0.0) -> dict:
+        for name, value in (("dt", dt), ("p_front", p_front), ("p_rear", p_rear)):
+            if not math.isfinite(value) or value < 0 or (name == "dt" and value == 0):
+                raise BikemodelsError(f"plant step: {name} must be "
+                                      f"{'positive' if name == 'dt' else 'non-negative'}, "
+                                      f"got {value!r}")
+        try:
+            self.native_plant.step(dt, [p_front, p_rear, T_drive])
+        except ValueError as exc:
+            raise BikemodelsError(f"plant step: {exc}") from None
+        return self.outputs()
+
+    def run(self, dt, steps, controller, user=None):
+        """Close the loop with a compiled controller (``bikemodels._native.
+        braking_ebike.CONTROLLER`` prototype; see ``Plant.run``): before each
+        step it reads t, y, q, u (``model.index(name)`` gives the q and u
+        entries; speeds in u, wheel speed (u[pitch] + u[theta_F]) R0) and
+        writes r = [p_front, p_rear, T_drive] (Pa, Pa, N m; pressures not
+        negative). Returns a DataFrame: time, the outputs of ``outputs()``
+        at each row, and the inputs held from that row on (the last row's
+        are NaN)."""
+        import pandas as pd
+        m = self.model
+        q_start = self.native_plant.q  # the first row's: a close warm start for the chain
+        try:
+            times, Y, R = self.native_plant.run(dt, steps, controller, user,
+                                                r_min=[0.0, 0.0, -math.inf])
+        except BikemodelsError:  # names the input already
+            raise
+        except (TypeError, ValueError) as exc:
+            raise BikemodelsError(f"plant run: {exc}") from None
+        inputs = np.vstack([R, np.full((1, R.shape[1]), np.nan)])
+        held = np.vstack([R, self.native_plant.r[None, :]])  # the last row: the inputs now
+        _, q, u, _ = m.native.state_derivative(Y, m.p, held, q_start, chain=True)
+        table = self._output_rows(times, q, u, Y[:, Y.shape[1] - m.n_x:])
+        table.update(p_front=inputs[:, 0], p_rear=inputs[:, 1], T_drive=inputs[:, 2])
+        return pd.DataFrame(table)
+
+    def outputs(self) -> dict:
+        pl = self.native_plant
+        y = pl.y
+        rows = self._output_rows(np.array([pl.t]), pl.q[None, :], pl.u[None, :],
+                                 y[None, len(y) - self.model.n_x:])
+        return {key: float(value[0]) for key, value in rows.items()}
+
+    def _output_rows(self, times, q, u, x) -> dict:
+        """The plant's outputs at rows of full q, u and first-order states x."""
+        m = self.model
+        tyres = m.native.evaluate_rows("tyres", q, u, m.p, x=np.ascontiguousarray(x))
+        return {"time": times, **body_signals(m, q, u, tyres, self._tyre_slots)}
