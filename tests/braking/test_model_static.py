@@ -133,3 +133,12 @@ def test_casadi_functions_equal_the_generated_c(test_rider):
         c = model.native.evaluate(name, q=q, u=u, x=x, r=r, p=model.p)
         cas = np.array(fs[name](*args)).ravel()
         assert np.allclose(cas, c, rtol=1e-11, atol=1e-9 * np.max(np.abs(c))), name
+
+
+def test_quasi_static_nose_over_deceleration_takes_the_models_gravity():
+    g = 9.5  # not the default 9.81
+    eq = BrakingModel.for_rider("test_rider", g=g).static_equilibrium()
+    assert eq.g == g
+    assert sum(eq.wheel_loads) == pytest.approx(eq.total_mass * g, rel=1e-9)
+    assert eq.nose_over_deceleration == pytest.approx(g * eq.com_to_front_contact
+                                                      / eq.com_height, rel=1e-15)
