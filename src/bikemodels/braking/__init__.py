@@ -25,10 +25,12 @@ __all__ = [
 __getattr__, __dir__ = lazy_names(__name__, {
     ".inputs": ["PressureSeries", "parse_trapezoid", "pressure_input", "read_pressure_csv",
                 "trapezoid"],
-    ".manoeuvre": ["DESCRIPTIONS", "UNITS", "BrakingResult", "Manoeuvre", "run"],
-    ".model": ["BrakingModel", "BrakingPlant", "Equilibrium"],
+    ".manoeuvre": ["BrakingResult", "Manoeuvre", "run"],
+    ".model": ["BrakingModel", "Equilibrium"],
+    ".plant": ["BrakingPlant"],
     ".parameters": ["BrakingParameters", "Frame", "assemble", "load_frame",
                     "load_passive_rider", "solve_posture"],
     ".riders": ["Rider", "load_rider", "load_riders", "rider", "rider_names"],
     ".road": ["RoadProfile", "bump", "read_road_csv", "road_input"],
+    ".signals": ["DESCRIPTIONS", "UNITS"],
 })

@@ -67,7 +67,8 @@ def _rider(spec):
 def run_cli(args) -> int:
     from ..figures import check_figure_path
     from .inputs import pressure_input
-    from .manoeuvre import UNITS, Manoeuvre, run
+    from .manoeuvre import Manoeuvre, run
+    from .signals import UNITS
     from .model import BrakingModel
     from .parameters import assemble, load_frame
     from .road import road_input
