@@ -6,7 +6,7 @@ those of ``bikemodels/tyre/magic_formula.py`` and ``transient.py`` (Pacejka
 2012 eqs. 4.E1-4.E18; MF 5.2 / PAC2002 and MF 6.1 / 6.2; ISO-W signs), written
 out again here because the runtime must not import sympy and this module
 must not depend on the runtime (its hash stamps the generated code).
-``tests/test_tyre_codegen.py`` holds the two forms equal to 1e-12.
+``tests/codegen/test_tyre_mf.py`` holds the two forms equal to 1e-12.
 
 ``coeffs`` maps TIR key names (``'PDX1'``, ``'LMUX'``, ``'FNOMIN'``, ...) to
 sympy symbols or numbers. Absent scaling factors are 1 (LMUV 0), absent

@@ -6,7 +6,7 @@
  * It stops the run when the bike is slower than `v_stop`.
  *
  * Build: cc -O2 -shared -fPIC -o abs_controller.so abs_controller.c
- * (tests/test_plant_controller.py builds and runs it; README "Closing the
+ * (tests/braking/test_plant_controller.py builds and runs it; README "Closing the
  * loop in C" shows the Python side). */
 typedef struct {
     int i_x, i_pitch, i_theta_F;          /* entries of u (BrakingModel.index) */

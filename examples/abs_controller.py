@@ -2,7 +2,7 @@
 settings the tests and the bench use, the build, and the same controller
 written in Python (to step the plant with ``step`` and compare).
 
-Used by tests/test_plant_controller.py and bench/bench_braking.py, which load
+Used by tests/braking/test_plant_controller.py and bench/bench_braking.py, which load
 it by path (the checkout is not on sys.path).
 """
 import ctypes

@@ -181,9 +181,9 @@ def test_crowns_override_the_file(run_bikemodels):
 
 
 def test_python_m_inside_the_checkout(subprocess_env):
-    """In the source tree the uncompiled package comes first on sys.path;
-    python -m bikemodels then runs the installed one (or says what to do).
-    The subprocess smoke test of `stability`: the entry point end to end."""
+    """Started in the checkout, python -m bikemodels runs the installed
+    package (the src layout keeps the sources off sys.path). The subprocess
+    smoke test of `stability`: the entry point end to end."""
     proc = subprocess.run([sys.executable, "-m", "bikemodels", "stability", "--speeds", "5:5:1",
                            "--format", "json"], capture_output=True, text=True, cwd=ROOT,
                           env=subprocess_env, timeout=120)

@@ -2,7 +2,7 @@
 
 The files are copies (tests/data/bicycleparameters/, with their licence and
 SOURCES.md). The oracle for their numbers is Meijaard et al. (2007)'s
-closed-form matrices (tests/meijaard_formulas.py) evaluated on the same
+closed-form matrices (tests/oracles/meijaard_formulas.py) evaluated on the same
 values, itself checked against the paper's printed benchmark matrices.
 """
 import hashlib

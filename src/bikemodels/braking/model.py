@@ -239,7 +239,7 @@ class BrakingModel:
         hub crosses at most one piece of the profile per step, so the step
         that reaches a bump sees it coming (0: no road, no limit). Stepping
         from a long steady roll straight onto a bump failed CVODE's corrector
-        on undamped runs (tests/test_braking_road.py)."""
+        on undamped runs (tests/braking/test_road.py)."""
         if self.road is None or len(self.road.x) < 2 or not speed > 0:
             return 0.0
         return float(np.min(np.diff(self.road.x)) / speed)

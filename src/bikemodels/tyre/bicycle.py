@@ -6,7 +6,7 @@ derive one: a 47-622 (28 x 1.75 in) trekking tyre as on their test bike,
 with their radius, radial stiffness and damping (Table 2), and Fx fitted to
 Burckhardt's dry-asphalt curve (the "good" grip). Each number and each
 assumption is listed in the comment block of the file itself;
-:func:`derive_bicycle_tyre` rebuilds it (``tests/test_tyre_bicycle.py``
+:func:`derive_bicycle_tyre` rebuilds it (``tests/tyre/test_bicycle.py``
 checks that it still does).
 """
 from __future__ import annotations

@@ -43,7 +43,7 @@ polynomials give no friction (mux <= 0) or a negative slip stiffness is
 refused naming ``fz``.
 
 The same equations, as sympy expressions for the code generator, are in
-``codegen/tyre_mf.py``; ``tests/test_tyre_codegen.py`` holds the two equal.
+``codegen/tyre_mf.py``; ``tests/codegen/test_tyre_mf.py`` holds the two equal.
 """
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 The same sympy expressions a generated model inlines, compiled at install
 time: ``NativeMagicFormula(tyre).fx0(kappa, fz)`` equals
-``MagicFormula.fx0`` (tests/test_tyre_native.py) without numpy temporaries.
+``MagicFormula.fx0`` (tests/tyre/test_native.py) without numpy temporaries.
 ``fx0`` runs the batched loop of generated/tyre_mf_batch.c (Fx0 only; with
 GCC on x86-64 glibc >= 2.35 it is vectorised with glibc's SIMD libm and
 picks AVX-512/AVX2 code at load time); ``evaluate`` gives Fx0, Kxk and the
