@@ -17,48 +17,16 @@ import sys
 import numpy as np
 import pytest
 
-from bikemodels.tyre import BICYCLE_TYRE_PATH, MAX_TIR_BYTES
+from bikemodels.tyre import BICYCLE_TYRE_PATH
 from bikemodels.tyre.magic_formula import LOAD_LIMIT, SLIP_LIMIT
-from tests.paths import TIR_DIR
+from tests.tyre.bad_files import VW, make_bad_files
 
-VW = TIR_DIR / "chrono_mf_185_80R14.tir"
-
-
-def _replaced(text, key, value):
-    """``text`` with the value of ``key`` replaced (first occurrence)."""
-    lines = text.splitlines()
-    for i, line in enumerate(lines):
-        if line.split("=")[0].strip().upper() == key:
-            lines[i] = f"{key} = {value}"
-            return "\n".join(lines) + "\n"
-    raise AssertionError(f"{key} not in the file")
 
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     """Bad and odd tyre files, made once."""
-    folder = tmp_path_factory.mktemp("tyre_files")
-    text = BICYCLE_TYRE_PATH.read_text()
-    made = {
-        "pkx3": _replaced(text, "PKX3", "1e300"),
-        "pkx1": _replaced(text, "PKX1", "-20"),
-        "pdx1_huge": _replaced(text, "PDX1", "1e300"),
-        # the VW file cut after line 127 (PKX1), inside [LONGITUDINAL_COEFFICIENTS]
-        "truncated": "\n".join(VW.read_text(encoding="latin-1").splitlines()[:127]) + "\n",
-        "garbage": "\x00\x01binary\xff junk\n",
-    }
-    paths = {}
-    for name, content in made.items():
-        paths[name] = folder / f"{name}.tir"
-        paths[name].write_text(content, encoding="latin-1")
-    paths["big"] = folder / "big.tir"
-    with paths["big"].open("wb") as handle:  # sparse: no disk used
-        handle.truncate(MAX_TIR_BYTES + 1)
-    if hasattr(os, "mkfifo"):
-        paths["fifo"] = folder / "pipe.tir"
-        os.mkfifo(paths["fifo"])
-    paths["folder"] = folder
-    return paths
+    return make_bad_files(tmp_path_factory.mktemp("tyre_files"))
 
 
 @pytest.fixture

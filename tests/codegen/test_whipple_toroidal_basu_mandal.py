@@ -24,10 +24,7 @@ def case():
 
 @pytest.mark.parametrize("name", bm.CHECKED_INPUTS)
 def test_mapped_state_matches_table1(case, name):
-    computed = case.basu[name]
-    published = bm.TABLE1_INPUT[name]
-    tol = case.tolerances()[name]
-    assert abs(computed - float(published)) <= tol, bm.report(name, computed, published, tol)
+    bm.assert_matches(case, name, bm.TABLE1_INPUT)
 
 
 def test_state_satisfies_the_reference_constraints(case):
@@ -40,10 +37,7 @@ def test_state_satisfies_the_reference_constraints(case):
 @pytest.mark.parametrize("name", bm.ACCELERATIONS)
 def test_reference_accelerations_match_table1(case, name):
     """Reference-model accelerations at Table 1's state, to the published digits."""
-    computed = case.basu[name]
-    published = bm.TABLE1_OUTPUT[name]
-    tol = case.tolerances()[name]
-    assert abs(computed - float(published)) <= tol, bm.report(name, computed, published, tol)
+    bm.assert_matches(case, name, bm.TABLE1_OUTPUT)
 
 
 def test_reference_solution_is_consistent(case):

@@ -238,3 +238,11 @@ class BasuCase:
                     tol[n] += abs((hi[n] - lo[n]) / (2 * step)) * half_ulp
             self._tol = tol
         return self._tol
+
+
+def assert_matches(case, name, table):
+    """``case``'s value of ``name`` equals the published ``table[name]`` within
+    its tolerance (``TABLE1_INPUT`` for the state, ``TABLE1_OUTPUT`` for the
+    accelerations)."""
+    computed, published, tol = case.basu[name], table[name], case.tolerances()[name]
+    assert abs(computed - float(published)) <= tol, report(name, computed, published, tol)

@@ -7,6 +7,7 @@ rather than retyping keeps one copy of the numbers; a missing file fails.
 from __future__ import annotations
 
 import ast
+import math
 import re
 from functools import lru_cache
 
@@ -39,3 +40,16 @@ def table2_eigenvalues():
         pairs = ast.literal_eval("[" + match.group(2) + "]")
         out[float(match.group(1))] = np.array([complex(a, b) for a, b in pairs])
     return out
+
+
+def table1():
+    """{name: value [SI]} of Meijaard's Table 1, the benchmark's 26 parameters
+    (``pi/10`` for lam as the paper gives it)."""
+    section = _text().split("## Table 1", 1)[1].split("\n## ", 1)[0]
+    rows = [[cell.strip() for cell in line.strip().strip("|").split("|")]
+            for line in section.splitlines() if line.startswith("|") and "---" not in line]
+    values = {}
+    for names, numbers in zip(rows[0::2], rows[1::2]):
+        for name, text in zip(names, numbers):
+            values[name] = math.pi / 10 if text == "pi/10" else float(text)
+    return values

@@ -30,27 +30,19 @@ benchmark parameter values are kept here, independent of the runtime's
 from __future__ import annotations
 
 import functools
-import math
 
 import numpy as np
 import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from tests.oracles import published
+
 __all__ = ["ReferenceModel", "get_spec", "benchmark_parameters", "BENCHMARK"]
 
 # Meijaard et al. (2007) Table 1 benchmark parameters (SI), as transcribed in
 # tests/data/published/whipple.md, plus knife-edge crown radii.
-BENCHMARK = {
-    "w": 1.02, "c": 0.08, "lam": math.pi / 10.0, "g": 9.81,
-    "rR": 0.3, "mR": 2.0, "IRxx": 0.0603, "IRyy": 0.12,
-    "xB": 0.3, "zB": -0.9, "mB": 85.0,
-    "IBxx": 9.2, "IByy": 11.0, "IBzz": 2.8, "IBxz": 2.4,
-    "xH": 0.9, "zH": -0.7, "mH": 4.0,
-    "IHxx": 0.05892, "IHyy": 0.06, "IHzz": 0.00708, "IHxz": -0.00756,
-    "rF": 0.35, "mF": 3.0, "IFxx": 0.1405, "IFyy": 0.28,
-    "rcR": 0.0, "rcF": 0.0,
-}
+BENCHMARK = {**published.table1(), "rcR": 0.0, "rcF": 0.0}
 
 
 @functools.lru_cache(maxsize=None)

@@ -3,63 +3,27 @@
 The same through ``bikemodels tyre``: tests/cli/test_tyre_bad_input.py.
 """
 import math
-import os
 import warnings
 
 import numpy as np
 import pytest
 
 from bikemodels.errors import FileFormatError, ParameterError
-from bikemodels.tyre import (BICYCLE_TYRE_PATH, MAX_TIR_BYTES, MagicFormula, TyreFileWarning,
+from bikemodels.tyre import (BICYCLE_TYRE_PATH, MagicFormula, TyreFileWarning,
                              fit_mf_to_burckhardt, load_bicycle_tyre, parse_tir, read_tir)
 from bikemodels.tyre.magic_formula import EXPECTED_KEYS, LOAD_LIMIT, SLIP_LIMIT
 from bikemodels.tyre.native import NativeMagicFormula
 from tests.paths import TIR_DIR
+from tests.tyre.bad_files import VW, make_bad_files, replaced
 
-VW = TIR_DIR / "chrono_mf_185_80R14.tir"
 MF61 = TIR_DIR / "briann92_mf61_example.tir"
 COMPLETE = [BICYCLE_TYRE_PATH, VW, MF61, TIR_DIR / "chrono_335_65R22_5_G275MSA_60psi.tir"]
-
-
-def _replaced(text, key, value):
-    """``text`` with the value of ``key`` replaced (first occurrence)."""
-    lines = text.splitlines()
-    for i, line in enumerate(lines):
-        if line.split("=")[0].strip().upper() == key:
-            lines[i] = f"{key} = {value}"
-            return "\n".join(lines) + "\n"
-    raise AssertionError(f"{key} not in the file")
-
-
-def _truncated_vw():
-    """The VW file cut after line 127 (PKX1), inside [LONGITUDINAL_COEFFICIENTS]."""
-    return "\n".join(VW.read_text(encoding="latin-1").splitlines()[:127]) + "\n"
 
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     """Bad and odd tyre files, made once."""
-    folder = tmp_path_factory.mktemp("tyre_files")
-    text = BICYCLE_TYRE_PATH.read_text()
-    made = {
-        "pkx3": _replaced(text, "PKX3", "1e300"),
-        "pkx1": _replaced(text, "PKX1", "-20"),
-        "pdx1_huge": _replaced(text, "PDX1", "1e300"),
-        "truncated": _truncated_vw(),
-        "garbage": "\x00\x01binary\xff junk\n",
-    }
-    paths = {}
-    for name, content in made.items():
-        paths[name] = folder / f"{name}.tir"
-        paths[name].write_text(content, encoding="latin-1")
-    paths["big"] = folder / "big.tir"
-    with paths["big"].open("wb") as handle:  # sparse: no disk used
-        handle.truncate(MAX_TIR_BYTES + 1)
-    if hasattr(os, "mkfifo"):
-        paths["fifo"] = folder / "pipe.tir"
-        os.mkfifo(paths["fifo"])
-    paths["folder"] = folder
-    return paths
+    return make_bad_files(tmp_path_factory.mktemp("tyre_files"))
 
 
 def test_default_slips_show_the_driving_peak():
@@ -127,7 +91,7 @@ def test_coefficients_that_would_give_nan_or_a_wrong_sign_are_refused(bike, key,
 
 
 def test_a_coefficient_from_a_file_is_refused_with_its_line():
-    text = _replaced(BICYCLE_TYRE_PATH.read_text(), "PKX3", "1e300")
+    text = replaced(BICYCLE_TYRE_PATH.read_text(), "PKX3", "1e300")
     line = 1 + next(i for i, s in enumerate(text.splitlines()) if s.startswith("PKX3"))
     with pytest.raises(ParameterError, match=f"'PKX3'.*line {line}"):
         MagicFormula(parse_tir(text, "cut.tir"))
@@ -176,8 +140,8 @@ def test_complete_files_load_without_a_warning(path):
         MagicFormula(read_tir(path))
 
 
-def test_truncated_file_names_exactly_the_coefficients_that_fell_back():
-    full, cut = read_tir(VW), parse_tir(_truncated_vw(), "cut.tir")
+def test_truncated_file_names_exactly_the_coefficients_that_fell_back(files):
+    full, cut = read_tir(VW), parse_tir(files["truncated"].read_text(encoding="latin-1"), "cut.tir")
     lost = {k for k in EXPECTED_KEYS["5.2"] if full.has(k) and not cut.has(k)}
     assert {"PKX2", "PKX3", "PHX1", "PVX2", "PTX1"} <= lost  # the lines after the cut
     with pytest.warns(TyreFileWarning) as record:

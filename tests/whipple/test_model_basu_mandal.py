@@ -70,10 +70,7 @@ def test_tolerances_are_tight(case):
 @pytest.mark.parametrize("name", bm.CHECKED_INPUTS)
 def test_mapped_state_matches_table1(case, name):
     """The state completed by the compiled constraints, mapped back, is theirs."""
-    computed = case.basu[name]
-    published = bm.TABLE1_INPUT[name]
-    tol = case.tolerances()[name]
-    assert abs(computed - float(published)) <= tol, bm.report(name, computed, published, tol)
+    bm.assert_matches(case, name, bm.TABLE1_INPUT)
 
 
 def test_state_satisfies_the_compiled_constraints(case):
