@@ -33,8 +33,10 @@ DESCRIPTIONS = {
     "fork_deflection": "fork compression from top-out",
     "sensor_acceleration": "longitudinal acceleration at the data-acquisition box, frame x",
     "sensor_pitch_rate": "pitch rate at the data-acquisition box (gyro, frame y)",
-    "deceleration": "deceleration of the combined centre of mass, positive braking: "
-                    "-(Fx_rear + Fx_front) / m - g sin(slope) (Newton, exact)",
+    "deceleration": "deceleration of the combined centre of mass along the road frame's x "
+                    "(the slope's direction; horizontal under a road profile), positive "
+                    "braking: -(x components of the tyre forces) / m + g sin(slope) "
+                    "(Newton, exact)",
     "front_load": "front tyre vertical force", "rear_load": "rear tyre vertical force",
     "front_fx": "front tyre longitudinal force (ISO-W, negative braking)",
     "rear_fx": "rear tyre longitudinal force",
@@ -155,7 +157,7 @@ def signal_columns(model, times, Y, inputs, q_guess) -> dict:
         "fork_deflection": body["fork_deflection"],
         "sensor_acceleration": acc_x,
         "sensor_pitch_rate": u[:, i("pitch")],
-        "deceleration": com_deceleration(model, tyres[:, T["rear_fx"]] + tyres[:, T["front_fx"]]),
+        "deceleration": com_deceleration(model, tyres, T, pts, P),
         "front_load": body["front_load"], "rear_load": body["rear_load"],
         "front_fx": tyres[:, T["front_fx"]], "rear_fx": tyres[:, T["rear_fx"]],
         "front_pressure": r[:, 0], "rear_pressure": r[:, 1],
@@ -187,11 +189,13 @@ def event_report(model, found, columns, inputs, q_guess) -> dict:
     if lifts:
         t, y = lifts[0]
         _, q, u, _ = nat.state_derivative(y, p, inputs(t), q_guess)
-        T = nat.output_slots("tyres")
-        tyres = nat.evaluate("tyres", q=q, u=u, x=y[len(y) - model.n_x:], p=p)
+        x = y[len(y) - model.n_x:]
+        tyres = nat.evaluate("tyres", q=q, u=u, x=x, p=p)
+        pts = nat.evaluate("points", q=q, u=u, x=x, p=p)
         out["rear_liftoff"] = {"time": t,
                                "deceleration": float(com_deceleration(
-                                   model, tyres[T["rear_fx"]] + tyres[T["front_fx"]])),
+                                   model, tyres, nat.output_slots("tyres"), pts,
+                                   nat.output_slots("points"))),
                                "speed": float(y[i_ux])}
         after = [(tl, yl) for tl, yl in lands if tl > t]
         if after:
@@ -203,11 +207,24 @@ def event_report(model, found, columns, inputs, q_guess) -> dict:
     return out
 
 
-def com_deceleration(model, fx_total):
-    """-(sum of tyre Fx) / m - g sin(slope): the COM's deceleration along the road."""
+def com_deceleration(model, tyres, tyre_slots, points, point_slots):
+    """The combined centre of mass's deceleration along the road frame's x
+    (positive braking), from Newton: -(x components of the tyre forces) / m
+    + g sin(slope). Gravity in that frame is g (-sin slope, -cos slope)
+    (codegen/braking_ebike.py; slope > 0 uphill), so an uphill road
+    decelerates. Under a road profile of local slope s (dz/dx) a tyre pushes
+    Fx along the tangent (1, s) / sqrt(1 + s^2) and Fz along (-s, 1): its x
+    component is Fx / sqrt(1 + s^2) - s Fz. ``tyres``, ``points``: rows (or
+    one row) of those outputs, with their output slots."""
     v = model.parameters.values
-    mass = model.total_mass
-    return -np.asarray(fx_total) / mass - v["g"] * math.sin(v["slope"])
+    tyres, points = np.asarray(tyres), np.asarray(points)
+    force_x = 0.0
+    for wheel in ("rear", "front"):
+        fx, fz = tyres[..., tyre_slots[f"{wheel}_fx"]], tyres[..., tyre_slots[f"{wheel}_fz"]]
+        slope = (model.road.at(points[..., point_slots[f"{wheel}_hub_x"]])[1]
+                 if model.road is not None else 0.0)
+        force_x = force_x + fx / np.sqrt(1.0 + slope * slope) - slope * fz
+    return -force_x / model.total_mass + v["g"] * math.sin(v["slope"])
 
 
 def summary(eq, columns) -> dict:
