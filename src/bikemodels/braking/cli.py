@@ -2,6 +2,7 @@
 
     bikemodels brake --speed KMH --pressure FILE|trapezoid:RATE,LEVEL,HOLD[,RELEASE]
                      --grip good|normal|bad|worst [--rider NAME|FILE] [--frame FILE]
+                     [--tyre-front FILE.tir --tyre-rear FILE.tir]
                      [--road FILE|bump:HEIGHT,LENGTH,POSITION]
                      [--format table|csv|json] [--plot FILE]
 
@@ -14,6 +15,9 @@ rise RATE [bar/s] to LEVEL [bar], hold HOLD [s], release at RELEASE [bar/s]),
 until the input ends, the bike stands or noses over. --road: a road height
 profile (CSV ``x [m],z [m]``, or a cosine bump HEIGHT high and LENGTH long
 starting POSITION ahead of the rear hub's start, all in m; flat road without).
+--tyre-front, --tyre-rear: MF-Tyre property files (default the shipped
+47-622 tyre; the compiled model carries one tyre for both wheels, so give
+the same file for both); the radius and vertical stiffness stay the frame's.
 
 --format table (default): events and summary; csv: the signals (SI units,
 header ``name [unit]``); json: {"events", "summary", "signals"}. --plot
@@ -48,6 +52,10 @@ def add_parser(subparsers):
     parser.add_argument("--rider", default="test_rider", metavar="NAME|FILE",
                         help="shipped rider (test_rider, male_p5 ... female_p95) or a TOML file")
     parser.add_argument("--frame", metavar="FILE", help="frame TOML (like data/frame_61.toml)")
+    parser.add_argument("--tyre-front", metavar="FILE.tir",
+                        help="front tyre, MF-Tyre property file (default: the shipped 47-622)")
+    parser.add_argument("--tyre-rear", metavar="FILE.tir",
+                        help="rear tyre, MF-Tyre property file (default: the shipped 47-622)")
     parser.add_argument("--road", metavar="FILE|bump:HEIGHT,LENGTH,POSITION",
                         help="road height profile [m] (default: flat)")
     parser.add_argument("--format", choices=("table", "csv", "json"), default="table")
@@ -84,7 +92,8 @@ def run_cli(args) -> int:
     road = road_input(args.road) if args.road else None
     rider = _rider(args.rider)
     frame = load_frame(args.frame) if args.frame else None
-    params = assemble(rider, frame=frame, grip=args.grip, fit_frame_size=frame is None)
+    params = assemble(rider, frame=frame, grip=args.grip, fit_frame_size=frame is None,
+                      tyre_front=args.tyre_front, tyre_rear=args.tyre_rear)
     model = BrakingModel(params, road=road)
     result = run(model, Manoeuvre(args.speed / 3.6, series))
     if args.plot:

@@ -40,31 +40,11 @@ _SIGNED = {"B_x", "B_z", "C_x", "C_z", "D_x", "D_z", "F_x", "F_z", "G_x", "G_z",
            "pedal_dx", "pedal_dz", "frame_cx", "frame_cz", "das_x", "das_z", "stanchion_cx",
            "stanchion_cz", "dip_c", "E_x", "E_z"}
 
-# Brake hardware: the test bike's brake data are not published (ASSUMPTIONS,
-# from the ranges of braking.md sections 4 and 6.4): a 4-piston caliper of
-# the e-bike class (Magura MT5e: two 17 mm pistons per pad), organic pads
-# mu = 0.45, a 203 mm front rotor (r_eff = 92.5 mm, frame file). Torque
-# T = 2 mu p A r_eff (2/pi) atan(omega r_eff / v_char): 302 N m at 80 bar,
-# which with the test rider (130 kg with the bike) puts quasi-static rear
-# lift-off near the paper's ~80 bar (Maier et al. 2017 section 4.1, their
-# ref. [39]).
-BRAKE = {
-    "mu_pad": 0.45,  # -, pad friction coefficient (dry; 0.4-0.5 typical)
-    "A_piston": 2 * math.pi * 0.017 ** 2 / 4,  # m^2, two 17 mm pistons per pad
-    "v_char": 0.01 / 3.6,  # m/s: v_char = 0.01 km/h (Maier et al. 2017 eq. 1)
-}
-# Numerical smoothing and stops (ASSUMPTIONS): stiff compared with the
-# fork (25 kN/m) and the seat, soft enough not to dominate the step size.
-CONTACT = {
-    "k_stop": 2.0e6,  # N/m, fork and saddle end stops
-    "c_stop": 2.0e3,  # N s/m
-    "e_contact": 1.0e-4,  # m, smoothing length of every contact
-    "e_force": 0.1,  # N, smoothing of the never-pulling law
-    "v_low": 0.3,  # m/s, slip denominator floor sqrt(Vx^2 + v_low^2)
-    "v_roll": 0.1,  # m/s, sign smoothing of the rolling-resistance moment
-    "sigma_min": 1.0e-3,  # m, relaxation length floor (a lifted wheel)
-    "lock_ratio": 0.02,  # front lock-up event: wheel turning below 2 % of the road speed
-}
+# Brake hardware (data/brake.toml) and the numerical smoothing and stops
+# (data/contact.toml): assumptions, each value's provenance in its file.
+BRAKE_KEYS = ["mu_pad", "pistons_per_pad", "piston_diameter", "v_char_kmh"]
+CONTACT_KEYS = ["k_stop", "c_stop", "e_contact", "e_force", "v_low", "v_roll", "sigma_min",
+                "lock_ratio"]
 GRIP_NAMES = tuple(tyre.GRIPS)
 
 
@@ -141,6 +121,22 @@ def load_frame(path=DATA / "frame_61.toml") -> Frame:
 def load_passive_rider(path=DATA / "passive_rider.toml") -> dict:
     path, values = _read_toml(path, "passive_rider")
     return _numbers(path, values, PASSIVE_KEYS, set())
+
+
+def load_brake(path=DATA / "brake.toml") -> dict:
+    """The model's brake parameters (mu_pad, A_piston, v_char) from a file
+    laid out like data/brake.toml (pad friction, pistons, stick-slip speed)."""
+    path, values = _read_toml(path, "brake")
+    b = _numbers(path, values, BRAKE_KEYS, set())
+    return {"mu_pad": b["mu_pad"],
+            "A_piston": b["pistons_per_pad"] * math.pi * b["piston_diameter"] ** 2 / 4,
+            "v_char": b["v_char_kmh"] / 3.6}
+
+
+def load_contact(path=DATA / "contact.toml") -> dict:
+    """Numerical smoothing lengths and end stops (data/contact.toml)."""
+    path, values = _read_toml(path, "contact")
+    return _numbers(path, values, CONTACT_KEYS, set())
 
 
 @dataclass
@@ -248,7 +244,9 @@ class BrakingParameters:
 
 
 def tyre_values(grip="good", tir=None) -> dict:
-    """MF 5.2 coefficients of the shipped 47-622 tyre and the grip's scaling."""
+    """MF 5.2 coefficients of a tyre (default the shipped 47-622; ``tir``: any
+    MF-Tyre property file) and the grip's scaling (the file's
+    [BIKEMODELS_GRIPS] section, else fitted to the grip's Burckhardt curve)."""
     if grip not in tyre.GRIPS:
         raise ParameterError("grip", f"unknown grip {grip!r}; known: {', '.join(tyre.GRIPS)}")
     props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
@@ -258,20 +256,43 @@ def tyre_values(grip="good", tir=None) -> dict:
                                                     "PEX2", "PKX1", "PKX2", "PKX3")}
     out["QSY1"] = float(c.get("QSY1", 0.0) or 0.0)
     out["PTX1"] = float(c.get("PTX1", 0.0) or 0.0)
+    where = "the shipped 47-622 tyre" if tir is None else str(tir)
     for key in ("PTX2", "PTX3", "PEX3", "PEX4", "PDX3", "PHX1", "PHX2", "PVX1", "PVX2"):
         if float(c.get(key, 0.0) or 0.0) != 0.0:
-            raise ParameterError(key, "the braking model's tyre uses only the coefficients of "
-                                      "the shipped 47-622 tyre; this one must be 0")
+            raise ParameterError(key, f"{where}: the braking model's compiled tyre has no "
+                                      f"{key} term (no shifts, camber or load-dependent "
+                                      f"curvature and relaxation); it must be 0")
     scaling = tyre.grip_scaling(mf, grip)
     out.update({k: float(scaling[k]) for k in ("LMUX", "LKX", "LEX", "LCX")})
     return out
 
 
+def both_tyres(grip="good", tyre_front=None, tyre_rear=None) -> dict:
+    """The model's tyre coefficients from the front and rear MF-Tyre files
+    (None: the shipped 47-622). The compiled model carries one coefficient
+    set for both wheels, so the two must give the same one."""
+    front = tyre_values(grip, tyre_front)
+    if tyre_rear == tyre_front:
+        return front
+    rear = tyre_values(grip, tyre_rear)
+    differ = sorted(k for k in front if front[k] != rear[k])
+    if differ:
+        raise ParameterError("tyre_rear", f"differs from the front tyre in {', '.join(differ)}: "
+                                          "the compiled braking model carries one tyre for "
+                                          "both wheels; give the same file for both")
+    return front
+
+
 def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip="good",
              passive: dict | None = None, g=9.81, slope=0.0,
-             fit_frame_size=True) -> BrakingParameters:
+             fit_frame_size=True, brake=None, tyre_front=None,
+             tyre_rear=None) -> BrakingParameters:
     """The full parameter set of ``rider`` on ``frame`` (default the test bike,
-    scaled to the rider's Table-1 frame size), on road ``grip``."""
+    scaled to the rider's Table-1 frame size), on road ``grip``; ``passive``,
+    ``brake``, ``tyre_front``, ``tyre_rear``: the passive rider's
+    spring-dampers (a dict like load_passive_rider's), a brake file like
+    data/brake.toml and MF-Tyre property files (default the shipped files).
+    The tyre radius and vertical stiffness stay the frame's (Table 2)."""
     if isinstance(rider, str):
         rider = shipped_rider(rider)
     frame = load_frame() if frame is None else frame
@@ -281,9 +302,9 @@ def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip
         notes.append(f"frame scaled from {frame.name}")
     v = dict(frame.values)
     v.update(load_passive_rider() if passive is None else passive)
-    v.update(BRAKE)
-    v.update(CONTACT)
-    v.update(tyre_values(grip))
+    v.update(load_brake() if brake is None else load_brake(brake))
+    v.update(load_contact())
+    v.update(both_tyres(grip, tyre_front, tyre_rear))
     v.update(rider.segments())
     v.update(g=float(g), slope=float(slope), psi_pelvis=rider.pelvis_angle,
              psi_hand=rider.hand_angle, psi_foot=rider.foot_angle)
