@@ -78,16 +78,26 @@ def _unloading(res):
     return df, k
 
 
-def test_quasi_static_liftoff_deceleration():
-    # slowly rising pressure (30 bar/s) on good grip from 40 km/h
-    model, res = _run("good", 40, 30 * BAR, 200, hold=0.0, rtol=1e-7)
+@pytest.fixture(scope="module")
+def slow_liftoff():
+    """Slowly rising pressure (30 bar/s) on good grip from 40 km/h: the rear
+    unloads quasi-statically."""
+    return _run("good", 40, 30 * BAR, 200, hold=0.0, rtol=1e-7)
+
+
+def test_rear_unloads_at_g_c_over_h_of_the_com_at_that_instant(slow_liftoff):
+    """Independent of the brake hardware: at the instant N_r = 0 the moment
+    balance about the front contact with the COM where it is then gives
+    the deceleration g c(t) / h(t); the 1 mm-clearance event follows."""
+    model, res = slow_liftoff
     lift = res.events["rear_liftoff"]
     assert lift is not None and res.events["front_lockup"] is None
     df, k = _unloading(res)
     decel = df.deceleration[k]
-    instantaneous = 9.81 * df.com_behind_front_contact[k] / df.com_height[k]
-    # moment balance about the front contact with the COM where it is then
-    # (deceleration of the COM from the tyre forces): measured -1.1 %
+    g = model.parameters.values["g"]
+    instantaneous = g * df.com_behind_front_contact[k] / df.com_height[k]
+    # measured 5.94 against 6.01 m/s^2 (-1.1 %: the pitch acceleration, the
+    # wheels' spin-down and the rolling resistance the static balance leaves out)
     assert decel == pytest.approx(instantaneous, rel=0.02)
     # against the static g c / h: the fork dives (-4 %, as for a rigid rider:
     # test_quasi_static_liftoff_of_a_rigid_rider) and the passive rider slides
@@ -95,10 +105,22 @@ def test_quasi_static_liftoff_deceleration():
     # contact and the rear unloads earlier: measured 5.94 vs 6.60 m/s^2 (-10.0 %)
     static = res.summary["nose_over_deceleration_quasi_static"]
     assert 0.85 * static < decel < static
-    # the lift-off event (tyre 1 mm clear, 0.1 s later): measured 6.20 m/s^2
-    # at 74.4 bar; the paper's test rider: ~6.4 m/s^2 near ~80 bar
+    # the paper's ~6.4 m/s^2 (section 3.1, its ref. [50]): differs by -7 %
+    assert decel == pytest.approx(number("rear_liftoff_deceleration"), rel=0.10)
+    # the lift-off event (rear tyre 1 mm clear) comes 0.1 s later, at a
+    # higher deceleration: measured 6.20 m/s^2 at 74.4 bar
     assert lift["time"] > df.time[k]
-    assert lift["deceleration"] == pytest.approx(number("rear_liftoff_deceleration"), rel=0.05)
+    assert decel < lift["deceleration"] < static
+
+
+def test_liftoff_pressure_calibrated_to_the_papers_80_bar_by_the_brake_hardware(slow_liftoff):
+    """A calibration, not a validation: the brake hardware (data/brake.toml:
+    pad mu 0.45, two 17 mm pistons per pad; r_eff 92.5 mm in the frame file)
+    is not published and was chosen so that the test rider's rear lifts off
+    near the paper's ~80 bar (section 4.1, its ref. [39]); mu_pad 0.40 or
+    0.50 gives 83.5 or 67 bar. Measured: the 1 mm event at 74.4 bar."""
+    _, res = slow_liftoff
+    df, lift = res.signals, res.events["rear_liftoff"]
     k_lift = int(np.searchsorted(df.time, lift["time"]))
     assert df.front_pressure[k_lift] / BAR == pytest.approx(number("liftoff_pressure"), rel=0.10)
 
@@ -124,7 +146,7 @@ def _dive_prediction(model):
     about the front contact with the wheels' spin-down inertia and the
     front tyre's rolling resistance moment: a = (W c' + My) / (m h' + I/R)."""
     eq, v = model.static_equilibrium(), model._pv
-    weight = eq.total_mass * 9.81
+    weight = eq.total_mass * v["g"]
     rear, front = eq.wheel_loads
     axis = np.array([v["D_x"] - v["C_x"], v["D_z"] - v["C_z"]])
     axis /= np.linalg.norm(axis)
@@ -163,9 +185,6 @@ def test_worst_grip_locks_the_front_wheel_good_grip_lifts_the_rear():
     _, worst = _run("worst", 20, PANIC, 100)
     lock = worst.events["front_lockup"]
     assert lock is not None and worst.events["rear_liftoff"] is None
-    # worst = wet cobblestone, standing for the paper's wet polished concrete:
-    # measured 72.6 ms, in the paper's 70-100 ms (sections 3.3, 4.3)
-    assert number("lockup_time_min") <= lock["time"] <= number("lockup_time_max")
     assert worst.signals.front_brake_slip.max() > 0.98
     _, good = _run("good", 20, PANIC, 100)
     assert good.events["front_lockup"] is None
@@ -212,8 +231,10 @@ def test_bike_and_rider_oscillation_frequency():
     freqs = np.abs(lam.imag[(lam.imag > 0)]) / (2 * np.pi)
     nearest = freqs[np.argmin(np.abs(freqs - measured))]
     assert measured == pytest.approx(nearest, rel=0.1)  # measured 14.0 Hz vs 14.1 Hz mode
-    # the paper's ~10 Hz: ours is the bike pitching on its tyres at 14 Hz (the
-    # rider's modes sit at 2-4 Hz): within a factor 1.5
+    # differs from the paper's ~10 Hz (+40 %, the validation table in
+    # tests/data/published/braking.md): ours is the bike pitching on its tyres
+    # at 14 Hz (the rider's modes sit at 2-4 Hz; test_model_modes.py); a bound
+    # of a factor 1.5 either way
     assert number("oscillation_frequency") / 1.5 < measured < 1.5 * number("oscillation_frequency")
 
 

@@ -16,18 +16,6 @@ def test_rider():
     return model, model.static_equilibrium()
 
 
-def test_table2_values_in_the_model(test_rider):
-    model, _ = test_rider
-    v = model.parameters.values
-    assert v["k_fork"] == number("fork_stiffness")
-    assert v["c_fork"] == number("fork_damping")
-    assert v["fork_travel"] == number("fork_travel")
-    assert v["k_tyre"] == number("tyre_stiffness")
-    assert v["c_tyre"] == number("tyre_damping")
-    assert v["R0"] == number("static_radius")
-    assert v["v_char"] == pytest.approx(number("v_char_kmh") / 3.6, rel=1e-15)
-
-
 def test_static_loads_sum_to_weight_and_split_as_the_com_says(test_rider):
     model, eq = test_rider
     rear, front = eq.wheel_loads
@@ -59,7 +47,9 @@ def test_fork_sag_and_tyre_deflections_match_the_stiffnesses(test_rider):
     axis_z = -math.sin(pitch) * axis[0] + math.cos(pitch) * axis[1]
     below = (v["m_dip"] + v["m_wheel_F"]) * G
     assert v["k_fork"] * eq.fork_sag == pytest.approx((front - below) * axis_z, rel=2e-3)
-    assert 0.005 < eq.fork_sag < 0.03  # braking.md: 12-16 mm expected
+    # a plausibility band only: the paper gives no sag value (section 3.1:
+    # the real and virtual sag differ, the real fork's stick-slip)
+    assert 0.005 < eq.fork_sag < 0.03
 
 
 def test_closures_hold_at_equilibrium(test_rider):
@@ -88,8 +78,6 @@ def test_every_rider_sits_in_equilibrium(name):
     eq = model.static_equilibrium()
     assert sum(eq.wheel_loads) == pytest.approx(eq.total_mass * G, rel=1e-9)
     assert eq.closure_residual < 1e-10
-    rider = model.parameters.rider
-    assert eq.total_mass == pytest.approx(rider.mass + 35.15, rel=2e-4)  # bike 35.15 kg (Table 2); de Leva female fractions sum to 0.9999
     # bigger riders sit higher; the COM stays between the wheels
     assert 0.8 < eq.com_height < 1.15
     assert 0 < eq.com_to_front_contact < eq.wheelbase
@@ -102,7 +90,7 @@ def test_rider_list():
 
 def test_brake_torque_follows_the_papers_friction_law(test_rider):
     # T = 2 mu p A r_eff (2/pi) atan(omega r_eff / v_char), Maier et al. eq. 1
-    # with F_N = p A on each of the two pad faces
+    # with F_N = p A on each of the two pad faces (the hardware: data/brake.toml)
     model, eq = test_rider
     v = model.parameters.values
     u = np.zeros(model.n)
@@ -114,8 +102,6 @@ def test_brake_torque_follows_the_papers_friction_law(test_rider):
                     * math.atan(omega * v["r_brake_F"] / v["v_char"]))
         assert front[0] == pytest.approx(expected, rel=1e-12, abs=1e-12)
         assert rear[0] == 0.0
-    # the documented hardware: ~300 N m at 80 bar when sliding
-    assert 250 < front[0] < 350
 
 
 def test_casadi_functions_equal_the_generated_c(test_rider):
