@@ -1,5 +1,6 @@
 """The braking model's assumptions live in data files with their provenance:
-brake hardware, numerical smoothing, passive rider, frame (issue 18 item 2)."""
+brake hardware, numerical smoothing, passive rider, rider landmarks, frame
+(issue 18 item 2)."""
 import math
 
 import pytest
@@ -9,7 +10,7 @@ from bikemodels.braking.parameters import load_brake
 from bikemodels.braking.riders import DATA
 from bikemodels.errors import FileFormatError
 
-FILES = ["brake.toml", "contact.toml", "passive_rider.toml", "frame_61.toml"]
+FILES = ["brake.toml", "contact.toml", "passive_rider.toml", "frame_61.toml", "rider_anatomy.toml"]
 
 
 @pytest.mark.parametrize("name", FILES)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 
 from ..errors import FileFormatError, ParameterError
@@ -56,17 +57,20 @@ DE_LEVA = {
     },
 }
 
-# Foot landmarks as fractions of the heel-to-toe length, from the heel along
-# the sole (a) and up from the sole (n). ASSUMPTION (no table found): ankle
-# joint (lateral malleolus) at (0.19, 0.23), ball of the foot (first
-# metatarsal head, on the pedal) at (0.73, 0), centre of mass at de Leva's
-# fraction along the axis and 0.10 up.
-ANKLE_FROM_HEEL = (0.19, 0.23)
-BALL_FROM_HEEL = (0.73, 0.0)
-FOOT_COM_UP = 0.10
-# Hip joint centre above the seat contact (ischial tuberosities), fraction of
-# stature. ASSUMPTION: 0.085 m for a 1.741 m man.
-HIP_ABOVE_SEAT = 0.085 / 1.741
+ANATOMY_KEYS = ["ankle_from_heel", "ankle_above_sole", "ball_from_heel", "ball_above_sole",
+                "foot_com_above_sole", "hip_above_seat", "hip_stature"]
+
+
+@lru_cache(maxsize=None)
+def anatomy() -> dict:
+    """Foot landmarks (fractions of the heel-to-toe length, from the heel
+    along the sole and up from it) and the hip above the seat: the shared
+    assumptions of data/rider_anatomy.toml."""
+    path = DATA / "rider_anatomy.toml"
+    table = read_toml(path).get("anatomy")
+    if not isinstance(table, dict) or sorted(table) != sorted(ANATOMY_KEYS):
+        raise FileFormatError(path, None, f"expected an [anatomy] table with {ANATOMY_KEYS}")
+    return {key: float(table[key]) for key in ANATOMY_KEYS}
 
 
 @dataclass(frozen=True)
@@ -130,12 +134,14 @@ class Rider:
         L, m, c, I = seg("hand")
         out.update(m_hand=2 * m, d_hand=c, I_hand=2 * I, L_grip=c)  # grip at the palm centre
         L, m, c, I = seg("foot")
-        ax, an = ANKLE_FROM_HEEL
-        bx, bn = BALL_FROM_HEEL
+        body = anatomy()
+        ax, an = body["ankle_from_heel"], body["ankle_above_sole"]
+        bx, bn = body["ball_from_heel"], body["ball_above_sole"]
         out.update(m_foot=2 * m, I_foot=2 * I,
-                   foot_ca=c - ax * L, foot_cn=(FOOT_COM_UP - an) * L,
+                   foot_ca=c - ax * L, foot_cn=(body["foot_com_above_sole"] - an) * L,
                    ball_a=(bx - ax) * L, ball_n=(bn - an) * L)
-        out.update(hip_dx=0.0, hip_dz=HIP_ABOVE_SEAT * self.stature)
+        out.update(hip_dx=0.0,
+                   hip_dz=body["hip_above_seat"] / body["hip_stature"] * self.stature)
         return out
 
     def to_dict(self) -> dict:
