@@ -133,3 +133,28 @@ def test_liftoff_deceleration_is_the_rate_of_the_com_speed(case):
     times, v_com = _com_speed(model, man, res)
     rate = np.interp(lift["time"], times, -np.gradient(v_com, times))
     assert lift["deceleration"] == pytest.approx(rate, abs=0.02), case
+
+
+@pytest.mark.parametrize("case", ["level", "uphill slope", "downhill slope"])
+def test_rear_unloads_at_the_graded_moment_balance(case):
+    # slowly rising pressure: at N_r = 0 (the first sample with the rear tyre
+    # clear) the deceleration along the road is g cos(slope) c(t) / h(t)
+    # + g sin(slope) of the COM then; the static equilibrium's prediction
+    # (summary nose_over_deceleration_quasi_static) says the same at rest
+    model, free_roll = _model(case)
+    res = run(model, Manoeuvre(40 * KMH, trapezoid(30 * BAR, 200 * BAR, 0.0),
+                               free_roll=free_roll, rtol=1e-7))
+    df = res.signals
+    k = int(np.argmax(df.rear_lift_height.to_numpy() > 0.0))
+    assert k > 0, case
+    v = model.parameters.values
+    g, slope = v["g"], v["slope"]
+    moment_balance = (g * math.cos(slope) * df.com_behind_front_contact[k] / df.com_height[k]
+                      + g * math.sin(slope))
+    # measured 5.94 / 6.42 / 5.45 against 6.00 / 6.49 / 5.51 m/s^2 (level, up, down):
+    # -1.1 % each (pitch acceleration, wheel spin-down)
+    assert df.deceleration[k] == pytest.approx(moment_balance, rel=0.02), case
+    # the static prediction lies 10 % above, as on the level road (the fork
+    # dives, the rider slides forward: test_manoeuvre.py): 6.60 / 7.08 / 6.10
+    static = res.summary["nose_over_deceleration_quasi_static"]
+    assert 0.85 * static < df.deceleration[k] < static, (case, df.deceleration[k], static)

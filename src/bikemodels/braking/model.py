@@ -48,6 +48,7 @@ class Equilibrium:
     tyre_deflections: tuple  # (rear, front) [m]
     closure_residual: float  # largest |closure| [m or rad]
     g: float  # gravitational acceleration of the parameters [m/s^2]
+    slope: float = 0.0  # road gradient of the parameters [rad], positive uphill
 
     @property
     def wheelbase(self):
@@ -55,8 +56,13 @@ class Equilibrium:
 
     @property
     def nose_over_deceleration(self):
-        """Quasi-static rear lift-off deceleration g c / h [m/s^2] (level road)."""
-        return self.g * self.com_to_front_contact / self.com_height
+        """Quasi-static rear lift-off deceleration [m/s^2] along the road: the
+        moment balance about the front contact with the rear unloaded,
+        g cos(slope) c / h + g sin(slope) (c, h in road axes; g c / h on a
+        level road). Uphill, gravity's share along the road decelerates
+        without pitching, so more deceleration is needed to lift the rear."""
+        return (self.g * math.cos(self.slope) * self.com_to_front_contact / self.com_height
+                + self.g * math.sin(self.slope))
 
 
 class BrakingModel:
@@ -348,7 +354,8 @@ class BrakingModel:
                            (float(tyres[T["rear_deflection"]]),
                             float(tyres[T["front_deflection"]])),
                            float(np.max(np.abs(self.closure_residuals(q)))),
-                           float(self.p[self.parameter_names.index("g")]))  # p: what was solved
+                           float(self.p[self.parameter_names.index("g")]),  # p: what was solved
+                           float(self.p[self.parameter_names.index("slope")]))
 
     # -- brake ---------------------------------------------------------
     def brake_torques(self, q, u, p_front, p_rear):
