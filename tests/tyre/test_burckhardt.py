@@ -6,7 +6,9 @@ from scipy.optimize import minimize_scalar
 from bikemodels.errors import ParameterError
 from bikemodels.tyre import GRIPS, SURFACES, Burckhardt, burckhardt_mu, from_characteristics
 
-# braking.md section 2: s_peak, mu_peak, mu(1) [C], to the printed 3 decimals
+# s_peak, mu_peak, mu(1) of the Burckhardt (1993) rows as tabulated in Kiencke &
+# Nielsen, Automotive Control Systems (2005): the round values the rows were
+# built to give, to 3 decimals
 TABLE = {
     "asphalt_dry": (0.170, 1.170, 0.760), "asphalt_wet": (0.131, 0.801, 0.510),
     "concrete_dry": (0.160, 1.090, 0.660), "cobblestone_dry": (0.400, 1.000, 0.700),
