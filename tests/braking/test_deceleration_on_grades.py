@@ -36,14 +36,15 @@ def _manoeuvre(rate, level, hold, free_roll):
                      sample_rate=2000)
 
 
-# (name, slope parameter, road): the ramps start braking 0.8 s after the
-# start of rolling, both hubs then 2 m up the ramp
+# name: (slope parameter, road, free roll [s]): on the ramps braking starts
+# 1.2 s after the start of rolling, the rear hub 6.7 m along, both hubs past
+# the transition (which ends at RUN_IN + 2 m)
 CASES = {
     "level": (0.0, None, 0.1),
     "uphill slope": (SLOPE, None, 0.1),
     "downhill slope": (-SLOPE, None, 0.1),
-    "uphill ramp": (0.0, _ramp(GRADE), 0.8),
-    "downhill ramp": (0.0, _ramp(-GRADE), 0.8),
+    "uphill ramp": (0.0, _ramp(GRADE), 1.2),
+    "downhill ramp": (0.0, _ramp(-GRADE), 1.2),
 }
 
 
@@ -123,12 +124,14 @@ def test_uphill_decelerates_by_g_sin_slope_more_downhill_less():
                                                rel=0.01), case
 
 
-@pytest.mark.parametrize("case", ["level", "uphill slope", "downhill slope", "uphill ramp"])
+@pytest.mark.parametrize("case", list(CASES))
 def test_liftoff_deceleration_is_the_rate_of_the_com_speed(case):
     model, free_roll = _model(case)
     man = _manoeuvre(700, 100, 0.4, free_roll)
     res = run(model, man)
     lift = res.events["rear_liftoff"]
+    # on the downhill ramp the lifting rear hub still descends: the event is
+    # told from a landing by the hub's speed normal to the road, not u_z
     assert lift is not None, case
     times, v_com = _com_speed(model, man, res)
     rate = np.interp(lift["time"], times, -np.gradient(v_com, times))

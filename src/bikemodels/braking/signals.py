@@ -177,13 +177,21 @@ def event_report(model, found, columns, inputs, q_guess) -> dict:
     out = {"front_lockup": None, "rear_liftoff": None, "rear_landing": None, "nose_over": None}
     nat, p = model.native, model.p
     i_ux = model.state_names.index("u_x")
-    i_uz = model.state_names.index("u_z")
+    i_x, i_uz = model.state_names.index("x"), model.state_names.index("u_z")
+
+    def rising_off_the_road(y):
+        """The rear hub (x, z) moving away from the road under it: its normal
+        speed u_z - slope u_x > 0 (a wheel lifting on a downhill profile
+        still descends)."""
+        slope = float(model.road.at(y[i_x])[1]) if model.road is not None else 0.0
+        return y[i_uz] - slope * y[i_ux] > 0
+
     lifts, lands = [], []
     for name, t, y in found:
         if name == "front_lock" and out["front_lockup"] is None and t >= 0:
             out["front_lockup"] = {"time": t, "speed": float(y[i_ux])}
         elif name == "rear_contact":
-            (lifts if y[i_uz] > 0 else lands).append((t, y))
+            (lifts if rising_off_the_road(y) else lands).append((t, y))
         elif name == "nose_over" and out["nose_over"] is None:
             out["nose_over"] = {"time": t, "speed": float(y[i_ux])}
     if lifts:
