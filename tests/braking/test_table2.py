@@ -7,6 +7,8 @@ import math
 import pytest
 
 from bikemodels.braking import BrakingModel, load_frame
+from bikemodels.braking.riders import DATA
+from bikemodels.files import read_toml
 from tests.oracles.published_braking import number
 
 # frame file key -> Table 2 key (braking.md); point E (top tube / seat tube)
@@ -39,6 +41,12 @@ def frame():
 @pytest.mark.parametrize("key", sorted(SAME))
 def test_frame_file_holds_table2(frame, key):
     assert frame[key] == number(SAME[key])
+
+
+def test_point_e_is_in_the_frame_file_as_printed():
+    # E is optional (the mechanics do not use it), read from the file itself
+    values = read_toml(DATA / "frame_61.toml")["frame"]
+    assert (values["E_x"], values["E_z"]) == (number("table2_E_x"), number("table2_E_z"))
 
 
 def test_wheels_are_rim_plus_tube_and_cladding(frame):
