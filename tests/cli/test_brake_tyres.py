@@ -69,11 +69,14 @@ def test_the_api_takes_the_same_files(tyre_files):
     ("nothere", "nothere", "nothere.tir: no such file"),
     ("sticky", None, "differs from the front tyre in PDX1"),
     ("vw", "vw", "compiled tyre has no PTX2 term"),
+    ("mf61", "mf61", "MF 6.1; the braking model's compiled tyre is MF 5.2"),
 ])
 def test_bad_tyre_files_exit_2_with_one_line(brake, tyre_files, tmp_path, front, rear, message):
     def path(name):
         if name == "vw":
             return TIR_DIR / "chrono_mf_185_80R14.tir"  # a car tyre with load-dependent terms
+        if name == "mf61":
+            return TIR_DIR / "briann92_mf61_example.tir"
         return tyre_files.get(name, tmp_path / f"{name}.tir")
 
     args = ["--tyre-front", path(front)] + (["--tyre-rear", path(rear)] if rear else [])

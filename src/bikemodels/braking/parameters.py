@@ -252,11 +252,14 @@ def tyre_values(grip="good", tir=None) -> dict:
     props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
     mf = tyre.MagicFormula(props)
     c = mf.coefficients
+    where = "the shipped 47-622 tyre" if tir is None else str(tir)
+    if mf.version != "5.2":  # 6.x: pressure terms, relaxation from the carcass stiffness
+        raise ParameterError("tyre", f"{where}: MF {mf.version}; the braking model's compiled "
+                                     "tyre is MF 5.2 (PAC2002)")
     out = {k: float(c.get(k, 0.0) or 0.0) for k in ("FNOMIN", "PCX1", "PDX1", "PDX2", "PEX1",
                                                     "PEX2", "PKX1", "PKX2", "PKX3")}
     out["QSY1"] = float(c.get("QSY1", 0.0) or 0.0)
     out["PTX1"] = float(c.get("PTX1", 0.0) or 0.0)
-    where = "the shipped 47-622 tyre" if tir is None else str(tir)
     for key in ("PTX2", "PTX3", "PEX3", "PEX4", "PDX3", "PHX1", "PHX2", "PVX1", "PVX2"):
         if float(c.get(key, 0.0) or 0.0) != 0.0:
             raise ParameterError(key, f"{where}: the braking model's compiled tyre has no "
