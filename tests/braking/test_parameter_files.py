@@ -6,7 +6,7 @@ import math
 import pytest
 
 from bikemodels.braking import assemble
-from bikemodels.braking.parameters import load_brake
+from bikemodels.braking import load_brake
 from bikemodels.braking.riders import DATA
 from bikemodels.errors import FileFormatError
 

@@ -14,7 +14,7 @@ from .._lazy import lazy_names
 
 __all__ = [
     "BrakingModel", "BrakingParameters", "BrakingPlant", "BrakingResult", "DESCRIPTIONS", "Equilibrium", "Frame",
-    "Manoeuvre", "PressureSeries", "Rider", "UNITS", "assemble", "load_frame",
+    "Manoeuvre", "PressureSeries", "Rider", "UNITS", "assemble", "load_brake", "load_frame",
     "load_passive_rider", "load_rider", "load_riders", "parse_trapezoid", "pressure_input",
     "read_pressure_csv", "rider", "rider_names", "run", "solve_posture", "trapezoid",
     "RoadProfile", "bump", "read_road_csv", "road_input",
@@ -28,7 +28,7 @@ __getattr__, __dir__ = lazy_names(__name__, {
     ".manoeuvre": ["BrakingResult", "Manoeuvre", "run"],
     ".model": ["BrakingModel", "Equilibrium"],
     ".plant": ["BrakingPlant"],
-    ".parameters": ["BrakingParameters", "Frame", "assemble", "load_frame",
+    ".parameters": ["BrakingParameters", "Frame", "assemble", "load_brake", "load_frame",
                     "load_passive_rider", "solve_posture"],
     ".riders": ["Rider", "load_rider", "load_riders", "rider", "rider_names"],
     ".road": ["RoadProfile", "bump", "read_road_csv", "road_input"],
