@@ -25,7 +25,8 @@ def test_lockup_time_follows_the_spin_down_of_the_front_wheel(worst_grip, rate, 
     lock = res.events["front_lockup"]
     assert lock is not None and res.events["rear_liftoff"] is None
     hand = lockup_time(model, kmh * KMH, rate * BAR, 100 * BAR)
-    # measured (model / hand, ms): 10 km/h 119.9/122.7, 32.5/34.9 at 300 and
-    # 1500 bar/s; 25 km/h 149.1/147.8, 45.3/46.8: within 7.3 %, the hand
-    # model locking later at the steeper gradients (no fork, no pitch)
+    # measured (model / hand, ms) at 300, 800, 1500 bar/s: 10 km/h 119.9/122.7,
+    # 53.1/56.2, 32.5/34.9; 25 km/h 149.1/147.8, 70.8/72.1, 45.3/46.8: the
+    # model up to 6.8 % sooner at the steeper gradients (the hand model has
+    # no fork, no pitch)
     assert lock["time"] == pytest.approx(hand, rel=0.10)
