@@ -9,6 +9,7 @@ brakes the rear wheel. Values between samples are interpolated linearly.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,6 +23,12 @@ from ..files import read_unit_csv
 MAX_PRESSURE = 500e5
 #: Fastest pressure ramp of a trapezoid [Pa/s]: 100 bar in 1 ms.
 MAX_RATE = 1e5 * 1e5
+#: Shortest time between two samples of a series [s]: half the trapezoid's
+#: 1 ns step from the rise to the hold (a shorter interval is a step the
+#: integrator restarts across in roundoff).
+MIN_INTERVAL = 0.5e-9
+#: A trapezoid's hold starts this long after its rise ends [s].
+TRAPEZOID_STEP = 1e-9
 #: Longest braking phase a series may describe [s].
 MAX_DURATION = 600.0
 #: Most samples in a series, and the largest pressure file [bytes].
@@ -50,6 +57,13 @@ class PressureSeries:
         if t.size > MAX_SAMPLES:
             raise ParameterError("pressure", f"{t.size} samples; at most {MAX_SAMPLES} "
                                  "(inputs.MAX_SAMPLES)")
+        if t[0] < 0:
+            raise ParameterError("pressure", f"the series starts at {t[0]:g} s; time 0 is the "
+                                 "start of braking and a series starts there or later")
+        if np.min(np.diff(t)) < MIN_INTERVAL:
+            k = int(np.argmin(np.diff(t)))
+            raise ParameterError("pressure", f"samples {k} and {k + 1} are {t[k + 1] - t[k]:.3g} s "
+                                 f"apart; at least {MIN_INTERVAL:g} s (inputs.MIN_INTERVAL)")
         if t[-1] > MAX_DURATION:
             raise ParameterError("pressure", f"the series ends at {t[-1]:g} s; a braking phase "
                                  f"lasts at most {MAX_DURATION:g} s (inputs.MAX_DURATION)")
@@ -64,6 +78,11 @@ class PressureSeries:
             if np.any(v > MAX_PRESSURE):
                 raise ParameterError("pressure", f"{label} pressure {v.max() / 1e5:g} bar is above "
                                      f"{MAX_PRESSURE / 1e5:g} bar (inputs.MAX_PRESSURE)")
+            k = steepest_ramp(t, v)
+            if k is not None:
+                raise ParameterError("pressure", f"{label} pressure changes "
+                                     f"{_ramp(t, v, k) / 1e5:.3g} bar/s between samples {k} and "
+                                     f"{k + 1}; at most {MAX_RATE / 1e5:g} bar/s (inputs.MAX_RATE)")
 
     @property
     def duration(self) -> float:
@@ -81,11 +100,25 @@ class PressureSeries:
         return [float(x) for x in self.time]
 
 
+def _ramp(t, v, k):
+    return abs(v[k + 1] - v[k]) / (t[k + 1] - t[k])
+
+
+def steepest_ramp(t, v):
+    """The first interval k whose ramp is above MAX_RATE, or None. The
+    intervals are taken 2 TRAPEZOID_STEP longer: the trapezoid's step from
+    the rise to the hold shortens its fall by one (and roundoff)."""
+    slack = 2 * TRAPEZOID_STEP
+    steep = np.nonzero(np.abs(np.diff(v)) > MAX_RATE * (np.diff(t) + slack))[0]
+    return int(steep[0]) if steep.size else None
+
+
 def trapezoid(rate, level, hold, release=None, rear_level=0.0) -> PressureSeries:
     """Rise at ``rate`` [Pa/s] to ``level`` [Pa], hold ``hold`` [s], then fall
     at ``release`` [Pa/s] (default: as fast as the rise) to zero."""
     for name, value in (("rate", rate), ("level", level), ("hold", hold)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) \
+                or not math.isfinite(value):
             raise ParameterError(name, f"must be a finite number, got {value!r}")
     if rate <= 0:
         raise ParameterError("rate", f"pressure rise rate must be positive, got {rate / 1e5:g} bar/s")
@@ -97,15 +130,25 @@ def trapezoid(rate, level, hold, release=None, rear_level=0.0) -> PressureSeries
     if hold < 0:
         raise ParameterError("hold", f"hold time must not be negative, got {hold}")
     release = rate if release is None else release
-    if not (math.isfinite(release) and release > 0):
+    if isinstance(release, bool) or not isinstance(release, numbers.Real) \
+            or not (math.isfinite(release) and release > 0):
         raise ParameterError("release", f"release rate must be positive, got {release / 1e5:g} bar/s")
+    if isinstance(rear_level, bool) or not isinstance(rear_level, numbers.Real) \
+            or not (math.isfinite(rear_level) and 0 <= rear_level <= MAX_PRESSURE):
+        raise ParameterError("rear_level", f"must lie in [0, {MAX_PRESSURE / 1e5:g}] bar "
+                                           f"(inputs.MAX_PRESSURE), got {rear_level!r}")
+    rate, level, hold, release = float(rate), float(level), float(hold), float(release)
     for name, value in (("rate", rate), ("release", release)):
         if value > MAX_RATE:  # a faster ramp is a step the integrator cannot resolve
             raise ParameterError(name, f"{value / 1e5:g} bar/s is above {MAX_RATE / 1e5:g} bar/s "
                                  "(inputs.MAX_RATE)")
     t_rise = level / rate if level > 0 else 1e-3
     t_fall = level / release if level > 0 else 1e-3
-    times = [0.0, t_rise, t_rise + hold + 1e-9, t_rise + hold + t_fall]
+    if min(t_rise, t_fall) < 2 * TRAPEZOID_STEP:
+        raise ParameterError("level", f"{level / 1e5:g} bar is reached in "
+                             f"{min(t_rise, t_fall):.3g} s, shorter than "
+                             f"{2 * TRAPEZOID_STEP:g} s: give level 0 or a slower ramp")
+    times = [0.0, t_rise, t_rise + hold + TRAPEZOID_STEP, t_rise + hold + t_fall]
     if hold == 0:
         times = [0.0, t_rise, t_rise + t_fall]
         front = [0.0, level, 0.0]
@@ -169,6 +212,14 @@ def read_pressure_csv(path) -> PressureSeries:
         if kind in data and np.any(data[kind] < 0):
             raise FileFormatError(path, lines[int(np.nonzero(data[kind] < 0)[0][0])],
                                   "negative pressure")
+        k = steepest_ramp(t, data[kind]) if kind in data else None
+        if k is not None:
+            raise FileFormatError(path, lines[k + 1], f"pressure changes "
+                                  f"{_ramp(t, data[kind], k) / 1e5:.3g} bar/s from the row "
+                                  f"before; at most {MAX_RATE / 1e5:g} bar/s (inputs.MAX_RATE)")
+    # time 0 is the first row (the start of braking); the shifted times carry
+    # roundoff (0.4 - 0.3 = 0.10000000000000003), which the manoeuvre's plan
+    # absorbs (manoeuvre.TIME_SNAP)
     return PressureSeries(t - t[0], data["front"], data.get("rear"), path.name)
 
 

@@ -22,6 +22,7 @@ computed from the states in signals.py.
 from __future__ import annotations
 
 import math
+import numbers
 import time as _time
 from dataclasses import dataclass, field
 
@@ -39,6 +40,20 @@ from .tolerances import absolute_tolerances
 # zero deflection and back) from being a pair of roots CVODE cannot separate,
 # and is what a lift-off sensor sees (the paper measures the height by laser).
 LIFT_CLEARANCE = 1e-3  # m
+# A sample time this close to an input breakpoint is moved onto it: CVODE
+# restarts at each breakpoint and cannot step to a sample a few units of
+# roundoff past it (a CSV time 0.4000000000000004 against the sample
+# 0.4000000000000005 stopped the run). Far above the roundoff of times up
+# to inputs.MAX_DURATION (~1e-13 s), far below inputs.MIN_INTERVAL.
+TIME_SNAP = 1e-10  # s
+# Bounds of the manoeuvre's settings (the pressure series has its own, inputs.py).
+MAX_SPEED = 20.0  # m/s
+MAX_FREE_ROLL = 60.0  # s
+MAX_AFTER = 600.0  # s, simulated after the input ends
+MAX_SAMPLE_RATE = 1e6  # Hz
+MAX_OUTPUT_ROWS = 2_000_000  # samples of one run (~25 signals each)
+MAX_DRIVE_TORQUE = 500.0  # N m on the rear wheel while accelerating
+METHODS = ("native", "Radau", "BDF", "LSODA")
 
 
 @dataclass
@@ -56,15 +71,35 @@ class Manoeuvre:
     stop_at_nose_over: bool = True
 
     def __post_init__(self):
-        if not (isinstance(self.speed, (int, float)) and math.isfinite(self.speed)
-                and 0 < self.speed <= 20):
-            raise ParameterError("speed", f"must lie in (0, 20] m/s, got {self.speed!r}")
+        _check_number("speed", self.speed, 0, MAX_SPEED, "m/s", low_open=True)
         if not isinstance(self.pressure, PressureSeries):
             raise ParameterError("pressure", "must be a PressureSeries (inputs.trapezoid, "
                                  "inputs.read_pressure_csv)")
-        for key in ("free_roll", "after"):
-            if not (math.isfinite(getattr(self, key)) and getattr(self, key) >= 0):
-                raise ParameterError(key, "must be a non-negative time [s]")
+        _check_number("free_roll", self.free_roll, 0, MAX_FREE_ROLL, "s")
+        _check_number("after", self.after, 0, MAX_AFTER, "s")
+        _check_number("drive_torque", self.drive_torque, 0, MAX_DRIVE_TORQUE, "N m",
+                      low_open=True)
+        _check_number("stop_speed", self.stop_speed, 0, self.speed, "m/s (the speed)",
+                      low_open=True)
+        _check_number("sample_rate", self.sample_rate, 0, MAX_SAMPLE_RATE, "Hz", low_open=True)
+        _check_number("rtol", self.rtol, 0, 1e-1, "", low_open=True)
+        _check_number("atol", self.atol, 0, 1e-1, "", low_open=True)
+        rows = (max(self.free_roll, 1e-3) + self.pressure.duration + self.after) \
+            * self.sample_rate
+        if rows > MAX_OUTPUT_ROWS:
+            raise ParameterError("sample_rate", f"{self.sample_rate:g} Hz over "
+                                 f"{rows / self.sample_rate:g} s gives {rows:.3g} samples; at "
+                                 f"most {MAX_OUTPUT_ROWS} (manoeuvre.MAX_OUTPUT_ROWS)")
+
+
+def _check_number(name, value, lo, hi, unit, low_open=False):
+    """A real number in [lo, hi] (or (lo, hi]), else a ParameterError naming it."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) \
+            or not math.isfinite(value) or value > hi or value < lo \
+            or (low_open and value == lo):
+        unit = f" {unit}" if unit else ""
+        raise ParameterError(name, f"must lie in {'(' if low_open else '['}{lo:g}, {hi:g}]"
+                                   f"{unit}, got {value!r}")
 
 
 @dataclass
@@ -162,8 +197,17 @@ def _plan(model, m) -> Plan:
     t_end = m.pressure.duration + m.after
     samples = np.arange(t_roll, t_end, 1.0 / m.sample_rate)
     samples = np.append(samples, t_end) if t_end - samples[-1] > 1e-9 else samples
+    samples = _snap_to_breakpoints(samples, times_in)
     return Plan(t_roll, t_end, samples, times_in, table, m.rtol,
                 absolute_tolerances(model, m.atol), model.road_max_step(m.speed), _events(m))
+
+
+def _snap_to_breakpoints(samples, breakpoints):
+    """The samples, those within TIME_SNAP of an input breakpoint moved onto it."""
+    k = np.clip(np.searchsorted(breakpoints, samples), 1, len(breakpoints) - 1)
+    left, right = breakpoints[k - 1], breakpoints[k]
+    nearest = np.where(samples - left < right - samples, left, right)
+    return np.where(np.abs(nearest - samples) <= TIME_SNAP, nearest, samples)
 
 
 def _start(model, m, stats):
@@ -186,6 +230,13 @@ def run(model: BrakingModel, manoeuvre: Manoeuvre, method="native") -> BrakingRe
     the native right-hand side (one Python call per evaluation; the
     baseline of bench/bench_braking.py)."""
     m = manoeuvre
+    if not isinstance(model, BrakingModel):
+        raise ParameterError("model", f"must be a BrakingModel, got {type(model).__name__}")
+    if not isinstance(m, Manoeuvre):
+        raise ParameterError("manoeuvre", f"must be a Manoeuvre, got {type(m).__name__}")
+    if method not in METHODS:
+        raise ParameterError("method", f"unknown integrator {method!r}; known: "
+                                       f"{', '.join(METHODS)}")
     wall = _time.perf_counter()
     eq = model.static_equilibrium()
     stats = {"method": method}

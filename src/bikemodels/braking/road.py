@@ -21,6 +21,7 @@ one point per row, x strictly increasing, ``#`` comment lines.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,6 +34,9 @@ from ..files import read_unit_csv
 MAX_SLOPE = 0.2
 #: Largest |height| of a profile [m].
 MAX_HEIGHT = 2.0
+#: Farthest point of a profile from x = 0 [m]: ten times the longest run
+#: (20 m/s for inputs.MAX_DURATION); the knots keep their spacing in roundoff.
+MAX_EXTENT = 1.2e5
 #: Most points in a profile, and the largest profile file [bytes].
 MAX_POINTS = 100_000
 MAX_FILE_BYTES = 16 * 2**20
@@ -100,6 +104,9 @@ class RoadProfile:
                                  "(road.MAX_POINTS)")
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z)) and np.all(np.isfinite(s))):
             raise ParameterError("road", "x, z and slope must be finite (no NaN)")
+        if np.max(np.abs(x)) > MAX_EXTENT:
+            raise ParameterError("road", f"x = {x[np.argmax(np.abs(x))]:g} m is farther than "
+                                 f"{MAX_EXTENT:g} m from the start (road.MAX_EXTENT)")
         bad = np.nonzero(np.diff(x) <= 0)[0]
         if bad.size:
             raise ParameterError("road", f"x must be strictly increasing (point {bad[0] + 1}: "
@@ -142,10 +149,15 @@ def bump(height, length, position) -> RoadProfile:
     ``position`` to ``position + length`` [m]: value and slope continuous,
     steepest slope pi height / length. A negative height is a dip."""
     for key, value in (("height", height), ("length", length), ("position", position)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) \
+                or not math.isfinite(value):
             raise ParameterError(key, f"must be a finite number of metres, got {value!r}")
     if length <= 0:
         raise ParameterError("length", f"bump length must be positive, got {length} m")
+    for key, value in (("position", position), ("length", position + length)):
+        if abs(value) > MAX_EXTENT:
+            raise ParameterError(key, f"the bump reaches {value:g} m, farther than "
+                                      f"{MAX_EXTENT:g} m from the start (road.MAX_EXTENT)")
     if abs(height) > MAX_HEIGHT:
         raise ParameterError("height", f"{height} m is beyond {MAX_HEIGHT:g} m (road.MAX_HEIGHT)")
     if math.pi * abs(height) / length > MAX_SLOPE:
