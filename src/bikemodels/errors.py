@@ -31,3 +31,8 @@ class InertiaWarning(BikemodelsWarning):
     """A body's inertia is positive definite but its principal moments break
     the triangle inequality I1 + I2 >= I3 (typical of measured inertias of
     flat bodies); pass ``strict_inertia=True`` to make it an error."""
+
+
+class ConcurrentUseError(BikemodelsError):
+    """An object that holds one simulation's state (a plant) was called from
+    a second thread while a call was still running in the first."""

@@ -97,5 +97,6 @@ cdef extern from "bm_integrate.h" nogil:
                            int substeps, int max_substeps, double rtol, const double *atol,
                            double *work, int *piv, bm_jacobian_reuse *reuse,
                            bm_controller controller, void *user, const double *r_min,
+                           const double *r_max,
                            double *y_rows, double *r_rows, long *taken, int *stopped,
                            bm_integration_stats *stats)

@@ -580,6 +580,7 @@ int bm_fixed_step_loop(bm_problem *P, double *t, double *y, double dt, long n_st
                        int substeps, int max_substeps, double rtol, const double *atol,
                        double *work, int *piv, bm_jacobian_reuse *reuse,
                        bm_controller controller, void *user, const double *r_min,
+                       const double *r_max,
                        double *y_rows, double *r_rows, long *taken, int *stopped,
                        bm_integration_stats *stats)
 {
@@ -598,6 +599,7 @@ int bm_fixed_step_loop(bm_problem *P, double *t, double *y, double dt, long n_st
         for (int j = 0; j < n_r; j++) {  /* no NaN into the model, nor a refused value */
             if (!isfinite(P->r[j])) status = BM_ERR_NOT_FINITE;
             else if (r_min && P->r[j] < r_min[j]) status = BM_ERR_INPUT_RANGE;
+            else if (r_max && P->r[j] > r_max[j]) status = BM_ERR_INPUT_RANGE;
         }
         if (status < 0) {
             stats->status = status;

@@ -28,7 +28,7 @@
 #define BM_ERR_TOO_MANY_STEPS -11
 #define BM_ERR_NO_MEMORY -12
 #define BM_ERR_SOLVER -13        /* CVODE failed (message in the stats) */
-#define BM_ERR_INPUT_RANGE -14   /* a controller's input below its lower bound */
+#define BM_ERR_INPUT_RANGE -14   /* a controller's input outside its bounds */
 
 /* r(t): n_times == 0 holds values[0:n_r] constant; otherwise values is
  * n_times x n_r (row-major) at the strictly increasing times, interpolated
@@ -161,14 +161,16 @@ typedef int (*bm_controller)(double t, const double *y, const double *q, const d
 /* Up to n_steps calls of bm_fixed_step of dt from t with the controller's
  * inputs: y_rows (n_steps + 1 rows of ny; the first is y at t) and r_rows
  * (n_steps rows of n_r: the inputs held over each step; on an input error,
- * the refused row too) as they are made. r_min: NULL or n_r lower bounds
- * of the inputs (a brake pressure is not negative). *taken: the steps done.
+ * the refused row too) as they are made. r_min, r_max: NULL or n_r lower
+ * and upper bounds of the inputs (a brake pressure is not negative, nor
+ * above the hardware's limit). *taken: the steps done.
  * Returns 0 (all steps, or the controller stopped: *stopped = 1) or the
  * failing step's error (y, t: the state before it). */
 int bm_fixed_step_loop(bm_problem *P, double *t, double *y, double dt, long n_steps,
                        int substeps, int max_substeps, double rtol, const double *atol,
                        double *work, int *piv, bm_jacobian_reuse *reuse,
                        bm_controller controller, void *user, const double *r_min,
+                       const double *r_max,
                        double *y_rows, double *r_rows, long *taken, int *stopped,
                        bm_integration_stats *stats);
 

@@ -9,7 +9,7 @@ import json
 
 import numpy as np
 
-from bikemodels.errors import ParameterError
+from bikemodels.errors import ConcurrentUseError, ParameterError
 
 from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
@@ -24,7 +24,7 @@ _ERRORS = {
     -11: "the maximum number of steps was reached",
     -12: "out of memory",
     -13: "the stiff solver (CVODE) failed",
-    -14: "an input is below its lower bound",
+    -14: "an input is outside its bounds",
 }
 
 
@@ -38,6 +38,16 @@ CONTROLLER = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.POINTER(ctyp
                               ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_double),
                               ctypes.POINTER(ctypes.c_double), ctypes.c_void_p)
 MAX_RUN_STEPS = 1_000_000  # per Plant.run call: its rows stay below ~0.2 GB
+
+
+def _input_bounds(values, name, n_r, default):
+    """n_r bounds of a plant run's inputs (``default`` where None is given)."""
+    if values is None:
+        return np.full(max(n_r, 1), default)
+    bounds = np.array(_as_float(values, name))
+    if bounds.shape != (n_r,) or np.any(np.isnan(bounds)):
+        raise ParameterError(name, f"must be {n_r} numbers ({default} for none)")
+    return bounds
 
 
 def _controller_address(controller):
@@ -826,9 +836,18 @@ cdef class Plant:
     with a new Jacobian (one substep more per call at most), then halved as
     above. 1: a new Jacobian every call. ``y``, ``q``, ``u``, ``lam``, ``x``
     are the state after the last step (q, u full; lam the constraint forces).
+
+    One plant is one simulation: a call made while another thread's call
+    runs (the step itself runs without the GIL) is refused with
+    ConcurrentUseError, and the state and clock stay those of the running
+    call. Refused rather than queued behind a lock: steps of one simulation
+    from several threads would interleave in an arbitrary order, each with
+    the inputs of whichever thread came last; give each thread its own
+    plant, or serialise the calls in the caller.
     """
 
     cdef _Work work
+    cdef bint busy
     cdef bm_problem P
     cdef bint ready
     cdef double[::1] pv, qv, yv, scratch, atolv
@@ -897,24 +916,37 @@ cdef class Plant:
         for j in range(_MODEL.n_r):
             self.P.r[j] = rv[j]
 
+    cdef _claim(self, what):
+        """Mark the plant in use by this call (the GIL makes test and set one
+        step); a second thread's call meanwhile is refused."""
+        if self.busy:
+            raise ConcurrentUseError(f"plant {what}: the plant is in use by another thread's "
+                                     "call; one plant is one simulation: give each thread its "
+                                     "own plant, or serialise the calls")
+        self.busy = True
+
     def step(self, double dt, r=None):
         """Advance by dt [s] with inputs r held (None: keep the last); returns y."""
         if not (dt > 0 and np.isfinite(dt)):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
-        if r is not None:
-            self._set_inputs(r)
+        self._claim("step")
         cdef int status
-        with nogil:
-            status = bm_fixed_step(&self.P, self.t, &self.yv[0], dt, self.substeps,
-                                   self.max_substeps, self.rtol, _ptr(self.atolv),
-                                   &self.scratch[0], &self.piv[0], &self.reuse,
-                                   &self.counts)
-        # (a failed step leaves y and q as they were before it)
-        _check(status, f"plant step at t = {self.t}")
-        self.t += dt
-        return self.y
+        try:
+            if r is not None:
+                self._set_inputs(r)
+            with nogil:
+                status = bm_fixed_step(&self.P, self.t, &self.yv[0], dt, self.substeps,
+                                       self.max_substeps, self.rtol, _ptr(self.atolv),
+                                       &self.scratch[0], &self.piv[0], &self.reuse,
+                                       &self.counts)
+            # (a failed step leaves y and q as they were before it)
+            _check(status, f"plant step at t = {self.t}")
+            self.t += dt
+            return np.array(self.yv)
+        finally:
+            self.busy = False
 
-    def run(self, double dt, long steps, controller, user=None, r_min=None):
+    def run(self, double dt, long steps, controller, user=None, r_min=None, r_max=None):
         """Close the loop with a compiled controller, no Python per step.
 
         Before each of up to ``steps`` steps of ``dt`` the controller (a C
@@ -923,9 +955,10 @@ cdef class Plant:
         (holding their last values) and ``user`` (None, an address or a
         ctypes object), writes r for the step and returns 0 to go on or
         anything else to stop. Each step is ``step(dt)``: same method,
-        control and Jacobian reuse. ``r_min``: lower bounds of the inputs
-        (n_r numbers, -inf for none); an input below its bound, or not
-        finite, stops the run with ParameterError naming it. Returns
+        control and Jacobian reuse. ``r_min``, ``r_max``: lower and upper
+        bounds of the inputs (n_r numbers each, -inf / inf for none); an
+        input outside its bounds, or not finite, stops the run with
+        ParameterError naming it. Returns
         (t, Y, R): the times of Y's rows (the first the state before the
         run), the states there, and the inputs held over each step (one row
         fewer). A failing step raises NativeModelError; the plant keeps the
@@ -937,35 +970,38 @@ cdef class Plant:
         cdef size_t address = _controller_address(controller)
         cdef size_t user_address = _user_address(user)
         cdef int ny = self.work.w.ny, n_r = _MODEL.n_r, stopped = 0, status
-        bounds = None
-        if r_min is not None:
-            bounds = np.array(_as_float(r_min, "r_min"))
-            if bounds.shape != (n_r,) or np.any(np.isnan(bounds)):
-                raise ParameterError("r_min", f"must be {n_r} numbers (-inf for none)")
-        cdef const double[::1] bv = bounds if bounds is not None else np.zeros(1)
-        cdef const double *bounds_ptr = &bv[0] if bounds is not None else NULL
+        lower = _input_bounds(r_min, "r_min", n_r, -np.inf)
+        upper = _input_bounds(r_max, "r_max", n_r, np.inf)
+        if np.any(lower > upper):
+            raise ParameterError("r_max", "must not be below r_min")
+        cdef const double[::1] lv = lower, uv = upper
         Y = np.empty((steps + 1, ny))
         R = np.empty((steps, max(n_r, 1)))
         cdef double[:, ::1] yr = Y, rr = R
         cdef double t0 = self.t, t = self.t
         cdef long taken = 0
-        with nogil:
-            status = bm_fixed_step_loop(&self.P, &t, &self.yv[0], dt, steps, self.substeps,
-                                        self.max_substeps, self.rtol, _ptr(self.atolv),
-                                        &self.scratch[0], &self.piv[0], &self.reuse,
-                                        <bm_controller>address, <void *>user_address,
-                                        bounds_ptr,
-                                        &yr[0, 0], &rr[0, 0], &taken, &stopped, &self.counts)
-        self.t = t
+        self._claim("run")
+        try:
+            with nogil:
+                status = bm_fixed_step_loop(&self.P, &t, &self.yv[0], dt, steps, self.substeps,
+                                            self.max_substeps, self.rtol, _ptr(self.atolv),
+                                            &self.scratch[0], &self.piv[0], &self.reuse,
+                                            <bm_controller>address, <void *>user_address,
+                                            &lv[0], &uv[0], &yr[0, 0], &rr[0, 0], &taken,
+                                            &stopped, &self.counts)
+            self.t = t
+        finally:
+            self.busy = False
         if status == -14 or (status == -5 and not np.all(np.isfinite(R[taken, :n_r]))):
             names = _MANIFEST["inputs"] if "inputs" in _MANIFEST else []
             row = R[taken, :n_r]
             j = next(k for k in range(n_r)
-                     if not np.isfinite(row[k]) or (bounds is not None and row[k] < bounds[k]))
+                     if not (lower[k] <= row[k] <= upper[k]) or not np.isfinite(row[k]))
             name = names[j]["name"] if j < len(names) and isinstance(names[j], dict) \
                 else f"r[{j}]"
             what = "not finite" if not np.isfinite(row[j]) else \
-                f"below its lower bound {bounds[j]:g}"
+                f"below its lower bound {lower[j]:g}" if row[j] < lower[j] else \
+                f"above its upper bound {upper[j]:g}"
             raise ParameterError(name, f"the controller set {row[j]:g} at t = {t:g} s "
                                        f"(step {taken + 1}): {what}")
         if status < 0:
@@ -973,20 +1009,25 @@ cdef class Plant:
         times = t0 + dt * np.arange(taken + 1)
         return times, Y[:taken + 1], R[:taken, :n_r]
 
+    # The state, read only between calls (a running step writes it).
     @property
     def y(self):
+        self._idle("y")
         return np.array(self.yv)
 
     @property
     def q(self):
+        self._idle("q")
         return np.array(self.qv)
 
     @property
     def u(self):
+        self._idle("u")
         return np.array(<double[:_MODEL.n]> self.P.u)
 
     @property
     def lam(self):
+        self._idle("lam")
         return np.array(<double[:_MODEL.m]> self.P.lam) if _MODEL.m else np.zeros(0)
 
     @property
@@ -995,7 +1036,13 @@ cdef class Plant:
 
     @property
     def r(self):
+        self._idle("r")
         return np.array(<double[:_MODEL.n_r]> self.P.r) if _MODEL.n_r else np.zeros(0)
+
+    cdef _idle(self, what):
+        if self.busy:
+            raise ConcurrentUseError(f"plant {what}: read while another thread's call steps "
+                                     "the plant; read it between calls")
 
     @property
     def stats(self):

@@ -31,6 +31,7 @@ import pandas as pd
 
 from ..errors import BikemodelsError, ParameterError
 from .inputs import PressureSeries
+from .limits import MAX_DRIVE_TORQUE, MAX_SPEED
 from .model import BrakingModel, Equilibrium
 from .signals import UNITS, event_report, input_function, signal_columns, summary
 from .tolerances import absolute_tolerances
@@ -47,12 +48,10 @@ LIFT_CLEARANCE = 1e-3  # m
 # to inputs.MAX_DURATION (~1e-13 s), far below inputs.MIN_INTERVAL.
 TIME_SNAP = 1e-10  # s
 # Bounds of the manoeuvre's settings (the pressure series has its own, inputs.py).
-MAX_SPEED = 20.0  # m/s
 MAX_FREE_ROLL = 60.0  # s
 MAX_AFTER = 600.0  # s, simulated after the input ends
 MAX_SAMPLE_RATE = 1e6  # Hz
 MAX_OUTPUT_ROWS = 2_000_000  # samples of one run (~25 signals each)
-MAX_DRIVE_TORQUE = 500.0  # N m on the rear wheel while accelerating
 METHODS = ("native", "Radau", "BDF", "LSODA")
 
 

@@ -20,6 +20,7 @@ from scipy.optimize import least_squares, minimize
 
 from .._native import braking_ebike as _native
 from ..errors import BikemodelsError, ParameterError
+from .limits import MAX_SPEED, check_input, check_inputs
 from .parameters import BrakingParameters, assemble
 from .plant import JACOBIAN_REUSE, BrakingPlant
 from .road import RoadProfile
@@ -59,10 +60,20 @@ class Equilibrium:
         return self.g * self.com_to_front_contact / self.com_height
 
 
+def _check_start_speed(speed):
+    """A speed to start rolling at: in (0, MAX_SPEED] m/s (the CLI's 72 km/h)."""
+    check_input("speed", speed, 0.0, MAX_SPEED, "m/s")
+    if speed == 0:
+        raise ParameterError("speed", f"must be above 0 m/s (rolling forwards), got {speed!r}")
+
+
 class BrakingModel:
     """One parameter set of the braking model with its native solver."""
 
     def __init__(self, parameters: BrakingParameters, road: RoadProfile | None = None):
+        if not isinstance(parameters, BrakingParameters):
+            raise ParameterError("parameters", f"must be BrakingParameters (assemble(...)), "
+                                               f"got {type(parameters).__name__}")
         self.parameters = parameters
         # The road belongs to the model, like its grip and gradient: the static
         # equilibrium, every run and the plant see the same road.
@@ -279,6 +290,8 @@ class BrakingModel:
         (from q, the static equilibrium), the wheel spins and the slips.
         Returns (y, q, u): the reduced state, full coordinates and speeds.
         """
+        _check_start_speed(speed)
+        p_front, p_rear, T_drive = check_inputs(p_front, p_rear, T_drive, "steady rolling")
         self._check_level_start(q)
         q, u = self.rolling_state(q, speed)
         y = self.reduced(q, u)
@@ -397,5 +410,6 @@ class BrakingModel:
               jacobian_reuse=JACOBIAN_REUSE) -> BrakingPlant:
         """A fixed-step plant started rolling steadily at ``speed`` [m/s] (``steady_rolling``
         from the static equilibrium); the step control as in :class:`BrakingPlant`."""
+        _check_start_speed(speed)
         y, q = self.rolling_start(speed)
         return BrakingPlant(self, y, q, substeps, rtol, atol, max_substeps, jacobian_reuse)

@@ -19,6 +19,7 @@ from scipy.optimize import brentq
 from .. import tyre
 from ..errors import FileFormatError, ParameterError
 from ..files import read_toml
+from . import limits
 from .riders import DATA, Rider, rider as shipped_rider
 
 FRAME_KEYS = ["B_x", "B_z", "C_x", "C_z", "D_x", "D_z", "F_x", "F_z", "G_x", "G_z", "H_x",
@@ -83,7 +84,7 @@ def _line_of(path, key):
     return None
 
 
-def _numbers(path, values, keys, optional):
+def _numbers(path, values, keys, optional, table):
     unknown = set(values) - set(keys) - optional
     if unknown:
         key = sorted(unknown)[0]
@@ -103,7 +104,17 @@ def _numbers(path, values, keys, optional):
             raise FileFormatError(path, _line_of(path, key),
                                   "must be positive" if key not in _MAY_BE_ZERO
                                   else "must not be negative", key=key)
+        why = limits.out_of_range(table, key, value)
+        if why:
+            raise FileFormatError(path, _line_of(path, key), why, key=key)
         out[key] = value
+    for key in sorted(optional - {"name"}):  # checked; E_x, E_z are not used
+        if key in values:
+            why = limits.out_of_range(table, key, values[key])
+            if why:
+                raise FileFormatError(path, _line_of(path, key), why, key=key)
+    if "name" in values and not isinstance(values["name"], str):
+        raise FileFormatError(path, _line_of(path, "name"), "must be a string", key="name")
     return out
 
 
@@ -133,14 +144,14 @@ class Frame:
 def load_frame(path=DATA / "frame_61.toml") -> Frame:
     """A hardtail frame from a TOML file laid out like data/frame_61.toml."""
     path, values = _read_toml(path, "frame")
-    numbers = _numbers(path, values, FRAME_KEYS, FRAME_OPTIONAL)
+    numbers = _numbers(path, values, FRAME_KEYS, FRAME_OPTIONAL, "frame")
     size = values.get("frame_size", 0.61)
     return Frame(str(values.get("name", path.stem)), float(size), numbers)
 
 
 def load_passive_rider(path=DATA / "passive_rider.toml") -> dict:
     path, values = _read_toml(path, "passive_rider")
-    return _numbers(path, values, PASSIVE_KEYS, set())
+    return _numbers(path, values, PASSIVE_KEYS, set(), "passive_rider")
 
 
 @dataclass
@@ -241,8 +252,9 @@ class BrakingParameters:
         for key, value in changes.items():
             if key not in self.values:
                 raise ParameterError(key, "no such model parameter")
-            if not math.isfinite(float(value)):
-                raise ParameterError(key, f"must be finite, got {value!r}")
+            table = next((t for t in ("frame", "passive_rider", "model")
+                          if limits.limits_of(t, key)), "model")
+            limits.check(table, key, value)
         return BrakingParameters(dict(self.values, **{k: float(v) for k, v in changes.items()}),
                                  self.frame, self.rider, self.grip, self.posture, list(self.notes))
 
@@ -274,6 +286,21 @@ def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip
     scaled to the rider's Table-1 frame size), on road ``grip``."""
     if isinstance(rider, str):
         rider = shipped_rider(rider)
+    if not isinstance(rider, Rider):
+        raise ParameterError("rider", f"must be a Rider or a shipped rider's name, got "
+                                      f"{rider!r}")
+    if frame is not None and not isinstance(frame, Frame):
+        raise ParameterError("frame", f"must be a Frame (load_frame(path)) or None, got "
+                                      f"{frame!r}")
+    if passive is not None and not isinstance(passive, dict):
+        raise ParameterError("passive", f"must be a dict of the passive rider's values "
+                                        f"(load_passive_rider()) or None, got {passive!r}")
+    if passive is not None:
+        missing = [k for k in PASSIVE_KEYS if k not in passive]
+        if missing:
+            raise ParameterError("passive", f"missing {missing}")
+        passive = {k: limits.check("passive_rider", k, v) for k, v in passive.items()}
+    g, slope = limits.check("model", "g", g), limits.check("model", "slope", slope)
     frame = load_frame() if frame is None else frame
     notes = []
     if fit_frame_size and abs(frame.frame_size - rider.frame_size) > 1e-9:

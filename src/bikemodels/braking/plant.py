@@ -5,12 +5,16 @@ model (the model imports it).
 """
 from __future__ import annotations
 
-import math
+import numbers
+import threading
+from contextlib import contextmanager
 
 import numpy as np
 
 from .._native import braking_ebike as _native
-from ..errors import BikemodelsError
+from ..errors import BikemodelsError, ConcurrentUseError, ParameterError
+from .inputs import MAX_PRESSURE
+from .limits import MAX_DRIVE_TORQUE, MAX_PLANT_STEP, MIN_PLANT_STEP, check_input, check_inputs
 from .signals import body_signals
 from .tolerances import absolute_tolerances
 
@@ -34,11 +38,18 @@ class BrakingPlant:
     it fails is redone with a new one before halving): through the lock-up
     manoeuvre that is the same answer to 1e-6 with 1.6-2.9 x fewer
     right-hand sides per call at 2-0.5 ms (bench/bench_braking.py).
-    Start it from ``BrakingModel.plant(speed)``."""
+    Start it from ``BrakingModel.plant(speed)``.
+
+    Inputs are bounded as the CLI's (braking.limits: pressures up to
+    inputs.MAX_PRESSURE, |T_drive| up to MAX_DRIVE_TORQUE, dt from
+    MIN_PLANT_STEP to MAX_PLANT_STEP). One plant is one simulation: a call
+    while another thread's call runs is refused (ConcurrentUseError, see
+    the native Plant), the state and clock staying those of that call."""
 
     def __init__(self, model, y0, q0, substeps=1, rtol=1e-3, atol=1e-6,
                  max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
         self.model = model
+        self._in_use = threading.Lock()  # held by the running call (step + outputs, run)
         self._tyre_slots = model.native.output_slots("tyres")  # read at every step
         try:
             self.native_plant = _native.Plant(model.native, y0, model.p, q_guess=q0,
@@ -54,16 +65,29 @@ class BrakingPlant:
         return self.native_plant.t
 
     def step(self, dt, p_front=0.0, p_rear=0.0, T_drive=0.0) -> dict:
-        for name, value in (("dt", dt), ("p_front", p_front), ("p_rear", p_rear)):
-            if not math.isfinite(value) or value < 0 or (name == "dt" and value == 0):
-                raise BikemodelsError(f"plant step: {name} must be "
-                                      f"{'positive' if name == 'dt' else 'non-negative'}, "
-                                      f"got {value!r}")
+        dt = check_input("dt", dt, MIN_PLANT_STEP, MAX_PLANT_STEP, "s")
+        inputs = list(check_inputs(p_front, p_rear, T_drive))
+        with self._claim("step"):
+            try:
+                self.native_plant.step(dt, inputs)
+            except BikemodelsError:
+                raise
+            except ValueError as exc:
+                raise BikemodelsError(f"plant step: {exc}") from None
+            return self._outputs()
+
+    @contextmanager
+    def _claim(self, what):
+        """Hold the plant's lock for this call; ConcurrentUseError if another
+        thread's call holds it (refused rather than waited for: see the class)."""
+        if not self._in_use.acquire(blocking=False):
+            raise ConcurrentUseError(f"plant {what}: the plant is in use by another thread's "
+                                     "call; one plant is one simulation: give each thread its "
+                                     "own plant, or serialise the calls")
         try:
-            self.native_plant.step(dt, [p_front, p_rear, T_drive])
-        except ValueError as exc:
-            raise BikemodelsError(f"plant step: {exc}") from None
-        return self.outputs()
+            yield
+        finally:
+            self._in_use.release()
 
     def run(self, dt, steps, controller, user=None):
         """Close the loop with a compiled controller (``bikemodels._native.
@@ -75,11 +99,21 @@ class BrakingPlant:
         at each row, and the inputs held from that row on (the last row's
         are NaN)."""
         import pandas as pd
+        dt = check_input("dt", dt, MIN_PLANT_STEP, MAX_PLANT_STEP, "s")
+        if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) \
+                or not 1 <= steps <= _native.MAX_RUN_STEPS:
+            raise ParameterError("steps", f"must be an integer from 1 to "
+                                          f"{_native.MAX_RUN_STEPS}, got {steps!r}")
+        with self._claim("run"):
+            return self._run(pd, dt, steps, controller, user)
+
+    def _run(self, pd, dt, steps, controller, user):
         m = self.model
         q_start = self.native_plant.q  # the first row's: a close warm start for the chain
         try:
-            times, Y, R = self.native_plant.run(dt, steps, controller, user,
-                                                r_min=[0.0, 0.0, -math.inf])
+            times, Y, R = self.native_plant.run(
+                dt, steps, controller, user, r_min=[0.0, 0.0, -MAX_DRIVE_TORQUE],
+                r_max=[MAX_PRESSURE, MAX_PRESSURE, MAX_DRIVE_TORQUE])
         except BikemodelsError:  # names the input already
             raise
         except (TypeError, ValueError) as exc:
@@ -92,6 +126,10 @@ class BrakingPlant:
         return pd.DataFrame(table)
 
     def outputs(self) -> dict:
+        with self._claim("outputs"):
+            return self._outputs()
+
+    def _outputs(self) -> dict:
         pl = self.native_plant
         y = pl.y
         rows = self._output_rows(np.array([pl.t]), pl.q[None, :], pl.u[None, :],
@@ -103,3 +141,4 @@ class BrakingPlant:
         m = self.model
         tyres = m.native.evaluate_rows("tyres", q, u, m.p, x=np.ascontiguousarray(x))
         return {"time": times, **body_signals(m, q, u, tyres, self._tyre_slots)}
+

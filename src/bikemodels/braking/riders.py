@@ -22,6 +22,7 @@ from pathlib import Path
 
 from ..errors import FileFormatError, ParameterError
 from ..files import read_toml
+from . import limits
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -88,15 +89,19 @@ class Rider:
     saddle_height: float | None = None  # m, B to G; None: 0.9 x inseam
 
     def __post_init__(self):
-        if self.sex not in DE_LEVA:
+        if not isinstance(self.sex, str) or self.sex not in DE_LEVA:
             raise ParameterError("sex", f"must be 'male' or 'female', got {self.sex!r}")
-        for key, lo, hi in (("stature", 1.0, 2.3), ("mass", 30.0, 200.0),
-                            ("inseam", 0.5, 1.2), ("frame_size", 0.3, 0.75)):
+        if not isinstance(self.name, str):
+            raise ParameterError("name", f"must be a string, got {self.name!r}")
+        for key in ("stature", "mass", "inseam", "frame_size"):
             value = getattr(self, key)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and lo <= value <= hi):
+            lo, hi = limits.limits_of("rider", key)
+            if limits.out_of_range("rider", key, value):
                 raise ParameterError(key, f"must lie in [{lo}, {hi}] (SI units), got {value!r}")
         if not (0.0 <= self.elbow_flexion < math.radians(150.0)):
             raise ParameterError("elbow_flexion", "must lie in [0, 150) degrees (radians given)")
+        for key in limits.ANGLES | ({"saddle_height"} if self.saddle_height is not None else set()):
+            limits.check("rider", key, getattr(self, key))
 
     def with_(self, **changes) -> "Rider":
         return replace(self, **changes)
@@ -162,16 +167,29 @@ def rider_from_dict(d: dict, where="rider") -> Rider:
     if missing:
         raise FileFormatError(where, None, f"missing rider keys {sorted(missing)}")
     kwargs = {k: d[k] for k in ("sex", "stature", "mass", "inseam", "frame_size")}
-    for key in ("stature", "mass", "inseam", "frame_size"):
-        if not isinstance(kwargs[key], (int, float)) or isinstance(kwargs[key], bool):
-            raise FileFormatError(where, None, f"{key} must be a number", key=key)
-        kwargs[key] = float(kwargs[key])
+    for key in ("name", "sex", "source"):
+        if key in d and not isinstance(d[key], str):
+            raise FileFormatError(where, None, f"{key} must be a string, got {d[key]!r}",
+                                  key=key)
+    for key in ("stature", "mass", "inseam", "frame_size", "saddle_height"):
+        if key in d:
+            why = limits.out_of_range("rider", key, d[key])
+            if why:
+                raise FileFormatError(where, None, why, key=key)
+            kwargs[key] = float(d[key])
     for key in _ANGLE_KEYS:
         if key + "_deg" in d:
-            kwargs[key] = math.radians(float(d[key + "_deg"]))
-    if "saddle_height" in d:
-        kwargs["saddle_height"] = float(d["saddle_height"])
-    return Rider(name=str(d.get("name", "rider")), source=str(d.get("source", "")), **kwargs)
+            value = d[key + "_deg"]
+            why = limits.out_of_range("rider", key, math.radians(value)) \
+                if isinstance(value, (int, float)) and not isinstance(value, bool) \
+                else f"must be a number of degrees, got {value!r}"
+            if why:
+                raise FileFormatError(where, None, why, key=key + "_deg")
+            kwargs[key] = math.radians(value)
+    try:
+        return Rider(name=str(d.get("name", "rider")), source=str(d.get("source", "")), **kwargs)
+    except ParameterError as exc:  # a bound between keys (elbow flexion, sex): name the file
+        raise FileFormatError(where, None, str(exc), key=exc.parameter) from None
 
 
 def load_riders(path=DATA / "riders.toml") -> dict:
@@ -181,6 +199,10 @@ def load_riders(path=DATA / "riders.toml") -> dict:
     riders = data.get("riders")
     if not isinstance(riders, dict) or not riders:
         raise FileFormatError(path, None, "expected [riders.<name>] tables")
+    for name, entry in riders.items():
+        if not isinstance(entry, dict):
+            raise FileFormatError(path, None, f"riders.{name} must be a table "
+                                  f"([riders.{name}]), got {entry!r}")
     return {name: rider_from_dict(dict(entry, name=name), f"{path} [riders.{name}]")
             for name, entry in riders.items()}
 
@@ -190,6 +212,9 @@ def load_rider(path) -> Rider:
     path = Path(path)
     data = read_toml(path)
     if "rider" in data:
+        if not isinstance(data["rider"], dict):
+            raise FileFormatError(path, None, f"rider must be a [rider] table, got "
+                                  f"{data['rider']!r}")
         return rider_from_dict(dict(data["rider"]), f"{path} [rider]")
     riders = load_riders(path)
     if len(riders) != 1:
@@ -205,7 +230,7 @@ def rider(name: str) -> Rider:
     global RIDERS
     if RIDERS is None:
         RIDERS = load_riders()
-    if name not in RIDERS:
+    if not isinstance(name, str) or name not in RIDERS:
         raise ParameterError("rider", f"unknown rider {name!r}; known: {', '.join(RIDERS)}")
     return RIDERS[name]
 
