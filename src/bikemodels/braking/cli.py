@@ -25,12 +25,12 @@ import argparse
 import json
 import math
 import os
-import sys
 from pathlib import Path
 
 # Light modules only: the model, the manoeuvre (scipy, pandas) and the plots
 # are imported by the functions that run the command, so that
 # `bikemodels --help` starts fast.
+from ..cli_output import write_result
 from ..errors import BikemodelsError, ParameterError
 from ..tyre.grip_surfaces import GRIP_SURFACES
 
@@ -73,9 +73,12 @@ def run_cli(args) -> int:
     from .parameters import assemble, load_frame
     from .road import road_input
 
-    if not (math.isfinite(args.speed) and 0 < args.speed <= 72):
-        raise ParameterError("--speed", f"must lie in (0, 72] km/h, got {args.speed}")
-    if args.plot:  # before any computing
+    from .limits import MAX_SPEED
+
+    if not (math.isfinite(args.speed) and 0 < args.speed <= MAX_SPEED * 3.6):
+        raise ParameterError("--speed", f"must lie in (0, {MAX_SPEED * 3.6:g}] km/h, "
+                                        f"got {args.speed}")
+    if args.plot is not None:  # before any computing
         try:
             check_figure_path(args.plot)
         except BikemodelsError as exc:
@@ -87,37 +90,42 @@ def run_cli(args) -> int:
     params = assemble(rider, frame=frame, grip=args.grip, fit_frame_size=frame is None)
     model = BrakingModel(params, road=road)
     result = run(model, Manoeuvre(args.speed / 3.6, series))
-    if args.plot:
+    if args.format == "json":
+        text = json.dumps(result.to_dict()) + "\n"
+    elif args.format == "csv":
+        # renamed in a copy: the plot below reads the signals by their names
+        df = result.signals.rename(columns=lambda c: f"{c} [{UNITS[c]}]")
+        text = df.to_csv(index=False, float_format="%.9g")
+    else:
+        text = _table(result, rider, args)
+    made = []
+    if args.plot is not None:
         from .plotting import plot_manoeuvre  # written whole or not at all
         plot_manoeuvre(result, args.plot, f"{rider.name}, {args.grip} grip, "
                                           f"{args.speed:g} km/h, {series.name}")
-    if args.format == "json":
-        sys.stdout.write(json.dumps(result.to_dict()) + "\n")
-    elif args.format == "csv":
-        df = result.signals
-        df.columns = [f"{c} [{UNITS[c]}]" for c in df.columns]
-        sys.stdout.write(df.to_csv(index=False, float_format="%.9g"))
-    else:
-        _table(result, rider, args)
+        made.append(args.plot)
+    write_result(text, made)
     return 0
 
 
-def _table(result, rider, args):
+def _table(result, rider, args) -> str:
+    lines = []
     s, e = result.summary, result.events
-    print(f"rider {rider.name}, grip {args.grip}, {args.speed:g} km/h "
-          f"(ended: {result.stats['ended_by']})")
-    print(f"  total mass {s['total_mass']:.2f} kg, COM height {s['com_height']:.3f} m, "
-          f"COM behind front contact {s['com_to_front_contact']:.3f} m, "
-          f"quasi-static lift-off at {s['nose_over_deceleration_quasi_static']:.2f} m/s^2")
-    print("events (time from the start of braking)")
+    lines.append(f"rider {rider.name}, grip {args.grip}, {args.speed:g} km/h "
+                 f"(ended: {result.stats['ended_by']})")
+    lines.append(f"  total mass {s['total_mass']:.2f} kg, COM height {s['com_height']:.3f} m, "
+                 f"COM behind front contact {s['com_to_front_contact']:.3f} m, "
+                 f"quasi-static lift-off at {s['nose_over_deceleration_quasi_static']:.2f} m/s^2")
+    lines.append("events (time from the start of braking)")
     for name in ("front_lockup", "rear_liftoff", "rear_landing", "nose_over"):
         ev = e[name]
         if ev is None:
-            print(f"  {name:13s} none")
+            lines.append(f"  {name:13s} none")
             continue
         extra = ", ".join(f"{k} {v:.3f}" for k, v in ev.items() if k != "time")
-        print(f"  {name:13s} {ev['time']:.4f} s  ({extra})")
-    print("summary")
+        lines.append(f"  {name:13s} {ev['time']:.4f} s  ({extra})")
+    lines.append("summary")
     for key in ("stopping_distance", "final_speed", "peak_deceleration", "peak_pitch_rate",
                 "peak_rear_lift_height"):
-        print(f"  {key:22s} {s[key]:.4f}")
+        lines.append(f"  {key:22s} {s[key]:.4f}")
+    return "".join(line + "\n" for line in lines)

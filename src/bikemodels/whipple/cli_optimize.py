@@ -56,28 +56,27 @@ def _table(res):
 
 
 def run(args) -> int:
+    from ..cli_output import write_result
     from .optimize import optimize
     from .parameters import WhippleParameters
+    from .plotting import check_plot_path
     from .readers import load_parameters
 
     if args.starts < 1 or args.max_iter < 1:
         raise BikemodelsError("--starts and --max-iter must be positive")
-    if args.plot:
-        from .plotting import FORMATS
-        from pathlib import Path
-        if Path(args.plot).suffix.lower() not in FORMATS:
-            raise BikemodelsError(f"--plot {args.plot}: use one of {', '.join(FORMATS)}")
+    if args.plot is not None:  # before any computing
+        check_plot_path(args.plot)
     params = load_parameters(args.params) if args.params else WhippleParameters.benchmark()
     res = optimize(args.objective, args.vary, args.constraint, params,
                    starts=args.starts, max_iter=args.max_iter)
-    if args.format == "json":
-        sys.stdout.write(json.dumps(res.to_dict(), indent=1) + "\n")
-    else:
-        sys.stdout.write(_table(res) + "\n")
-    if args.plot:
+    text = json.dumps(res.to_dict(), indent=1) + "\n" if args.format == "json" \
+        else _table(res) + "\n"
+    made = []
+    if args.plot is not None:
         from .plotting import plot_eigenvalues
 
         title = ", ".join(f"{k} = {v:.4g}" for k, v in res.optimum.items()) + f" ({res.status})"
-        plot_eigenvalues(res.stability, args.plot, title=title)
+        made.append(plot_eigenvalues(res.stability, args.plot, title=title))
         sys.stderr.write(f"plot written to {args.plot}\n")
+    write_result(text, made)
     return 0 if res.status == "converged" else 1

@@ -41,6 +41,7 @@ def run(args) -> int:
     from .design_space import parse_axes
     from .sweep import _progress_printer, sweep
     from .sweep_plot import check_plot_path, plot_sweep
+    from ..cli_output import write_result
 
     speeds, stop = parse_speeds(args.speeds)
     if stop > speeds[-1]:  # scan to the STOP given, as `stability` does
@@ -49,18 +50,19 @@ def run(args) -> int:
         raise BikemodelsError("--speeds must start at 0 or above")
     params = load_parameters(args.params) if args.params else WhippleParameters.benchmark()
     axes = parse_axes(args.vary, params)
-    if args.plot:
+    if args.plot is not None:
         check_plot_path(args.plot, axes)
     progress = None if args.quiet else _progress_printer(sys.stderr)
     res = sweep(axes, speeds, params, workers=args.workers, scheduler=args.scheduler,
                 progress=progress)
-    if args.format == "json":
-        sys.stdout.write(json.dumps(res.to_dict()) + "\n")
-    else:
-        sys.stdout.write(res.frame.to_csv(index=False))
-    if args.plot:
+    text = json.dumps(res.to_dict()) + "\n" if args.format == "json" \
+        else res.frame.to_csv(index=False)
+    made = []
+    if args.plot is not None:
         plot_sweep(res, args.plot)
+        made.append(args.plot)
         sys.stderr.write(f"plot written to {args.plot}\n")
+    write_result(text, made)
     if res.failed:
         lost = sum(hi - lo for lo, hi, _ in res.failed)
         sys.stderr.write(f"bikemodels sweep: {lost} of {len(res.frame)} rows failed after retries "
