@@ -44,3 +44,40 @@ def test_cli_bad_input(run_bikemodels, monkeypatch, tmp_path, args):
     out = run_bikemodels("optimize", *args)
     assert out.returncode == 2 and out.stdout == ""
     assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("args", [
+    ["--objective", "max-stable-range:1e308", "--vary", "rcR=0:0.3"],
+    ["--objective", "max-margin:0:1e308", "--vary", "rcR=0:0.3"],
+    ["--objective", "min-weave-speed", "--vary", "rcR=0:0.3", "--constraint", "capsize_speed>=1e308"],
+    ["--objective", "min-weave-speed", "--vary", "rcR=0:0.3", "--constraint", "weave_speed<=1e300"],
+    ["--objective", "min-weave-speed", "--vary", "rcR=0:1e308"],
+])
+def test_overflowing_speeds_and_bounds_are_refused(run_bikemodels, args):
+    """Speeds past stability.MAX_SPEED (1e308 overflowed in the check grid)."""
+    out = run_bikemodels("optimize", *args)
+    assert out.returncode == 2 and out.stdout == ""
+    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("plot", ["nodir/opt.png", "dir.png", "", "opt.gif"])
+def test_a_bad_plot_path_is_refused_before_computing(run_bikemodels, monkeypatch, tmp_path, plot):
+    # was: the whole result on stdout, then exit 2 at the plot
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "dir.png").mkdir()
+    out = run_bikemodels("optimize", "--objective", "min-weave-speed", "--vary", "rcR=0:0.3",
+                         "--plot", plot)
+    assert out.returncode == 2 and out.stdout == ""
+    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["dir.png"]
+
+
+def test_an_unwritable_plot_directory_is_refused_before_computing(run_bikemodels, tmp_path):
+    import os
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    if os.access(locked, os.W_OK):  # root writes anywhere
+        pytest.skip("the tests run as a user who can write into a read-only directory")
+    out = run_bikemodels("optimize", "--objective", "min-weave-speed", "--vary", "rcR=0:0.3",
+                         "--plot", locked / "opt.png")
+    assert out.returncode == 2 and out.stdout == "" and "not writable" in out.stderr

@@ -38,3 +38,42 @@ def test_cli_json(run_bikemodels, tmp_path, monkeypatch):
     data = json.loads(out.stdout)
     assert data["axes"] == {"rcR": [0.0, 0.3]} and len(data["rows"]) == 2
     assert data["rows"][1]["capsize_speed"] is None  # a 0.3 m rear crown: no capsize speed
+
+
+@pytest.mark.parametrize("bad, message", [
+    (["--vary", "rcR=0:0.3:1000000000"], "at most 5,000,000 points"),  # was a MemoryError
+    (["--vary", "rcR=0:0.3:1"], "N = 1 gives LO only"),  # was: LO alone, silently
+    (["--vary", "rcR=0:0.3:3", "--scheduler", "127.0.0.1:abc"], "cannot connect"),
+    (["--vary", "rcR=0:0.3:2000", "--vary", "rcF=0:0.2:2000", "--quiet"], "MAX_EVALUATIONS"),
+    (["--vary", "rcR=0:0.3:3", "--plot", ""], "file name is empty"),
+    (["--vary", "rcR=0:0.3:3", "--plot", "dir.png"], "not a regular file"),
+])
+def test_cli_refuses_with_one_line(run_bikemodels, tmp_path, monkeypatch, bad, message):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "dir.png").mkdir()
+    out = run_bikemodels("sweep", *bad)
+    assert out.returncode == 2 and out.stdout == "", bad
+    assert len(out.stderr.strip().splitlines()) == 1 and message in out.stderr, out.stderr
+
+
+def test_one_value_axis_with_lo_equal_hi_is_accepted(run_bikemodels):
+    out = run_bikemodels("sweep", "--vary", "rcR=0.1:0.1:1", "--quiet")
+    assert out.returncode == 0 and len(out.stdout.strip().splitlines()) == 2
+
+
+def test_stdout_that_refuses_the_table_leaves_no_plot(run_bikemodels, tmp_path, monkeypatch):
+    """> /dev/full: exit 2, and the figure written before the table is removed."""
+    monkeypatch.chdir(tmp_path)
+
+    class Full:
+        def write(self, text):
+            raise OSError(28, "No space left on device")
+
+        def flush(self):
+            pass
+
+    import sys
+    monkeypatch.setattr(sys, "stdout", Full())
+    out = run_bikemodels("sweep", "--vary", "rcR=0:0.3:3", "--quiet", "--plot", "s.png")
+    assert out.returncode == 2 and "No space left on device" in out.stderr
+    assert list(tmp_path.iterdir()) == []

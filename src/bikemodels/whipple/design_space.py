@@ -93,6 +93,12 @@ def _split_axis(text):
         raise BikemodelsError(f"--vary {text!r}: LO, HI must be numbers and N an integer") from None
     if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and n >= 1) or (n > 1 and lo == hi):
         raise BikemodelsError(f"--vary {text!r}: needs finite LO < HI and N >= 1")
+    if n == 1 and lo != hi:  # one value: LO alone, HI would be dropped without a word
+        raise BikemodelsError(f"--vary {text!r}: N = 1 gives LO only; give N >= 2, or "
+                              f"LO = HI for one value")
+    if n > MAX_GRID_POINTS:  # before the values are made
+        raise BikemodelsError(f"--vary {text!r}: {n} values; the grid has at most "
+                              f"{MAX_GRID_POINTS:,} points")
     return name.strip(), np.linspace(lo, hi, n)
 
 

@@ -53,6 +53,7 @@ from . import hurwitz, stability
 from .design_space import check_box, grid_points, linear_matrices_batch, parse_bounds
 from .model import Whipple
 from .parameters import WhippleParameters
+from .stability_limits import MAX_SPEED
 
 OBJECTIVES = ("min-weave-speed", "max-stable-range", "max-margin")
 QUANTITIES = ("capsize_speed", "weave_speed")
@@ -76,8 +77,9 @@ class Objective:
             nums = tuple(float(x) for x in rest)
         except ValueError:
             raise BikemodelsError(f"objective {text!r}: speeds must be numbers") from None
-        if not all(math.isfinite(x) for x in nums):
-            raise BikemodelsError(f"objective {text!r}: speeds must be finite")
+        if not all(math.isfinite(x) and abs(x) <= MAX_SPEED for x in nums):
+            raise BikemodelsError(f"objective {text!r}: speeds must be finite, at most "
+                                  f"{MAX_SPEED:g} m/s (stability.MAX_SPEED)")
         if kind == "min-weave-speed" and nums:
             raise BikemodelsError(f"objective {text!r}: min-weave-speed takes no speeds")
         if kind == "max-stable-range":
@@ -105,8 +107,9 @@ class Constraint:
             value = float(m.group(3))
         except ValueError:
             raise BikemodelsError(f"constraint {text!r}: {m.group(3)!r} is not a number") from None
-        if not (math.isfinite(value) and value > 0):
-            raise BikemodelsError(f"constraint {text!r}: the speed must be positive and finite")
+        if not (math.isfinite(value) and 0 < value <= MAX_SPEED):
+            raise BikemodelsError(f"constraint {text!r}: the speed must be positive and at "
+                                  f"most {MAX_SPEED:g} m/s (stability.MAX_SPEED)")
         return cls(m.group(1), m.group(2), value)
 
     def __str__(self):
@@ -372,8 +375,19 @@ def optimize(objective, vary, constraints=(), parameters: WhippleParameters | No
         import casadi  # noqa: F401
     except ImportError as exc:
         raise BikemodelsError("optimisation needs casadi: pip install 'bikemodels[casadi]'") from exc
+    if not isinstance(objective, (Objective, str)):
+        raise BikemodelsError(f"objective must be a string like 'min-weave-speed', got "
+                              f"{objective!r}")
+    if isinstance(constraints, str) or any(not isinstance(c, (Constraint, str))
+                                           for c in constraints):
+        raise BikemodelsError("constraints must be a list of strings like 'capsize_speed>=6'")
     obj = objective if isinstance(objective, Objective) else Objective.parse(objective)
     cons = [c if isinstance(c, Constraint) else Constraint.parse(c) for c in constraints]
+    if parameters is not None and not isinstance(parameters, WhippleParameters):
+        raise BikemodelsError(f"parameters must be WhippleParameters, got "
+                              f"{type(parameters).__name__}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+        raise BikemodelsError(f"max_iter must be a positive integer, got {max_iter!r}")
     base = parameters or WhippleParameters.benchmark()
     bounds = parse_bounds(vary)
     check_box(base, bounds)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from dataclasses import dataclass
 
@@ -36,6 +37,12 @@ from .parameters import WhippleParameters
 
 DEFAULT_SPEEDS = np.linspace(0.0, 10.0, 201)
 CHUNK = 250  # grid points per task: ~0.1-0.2 s of work, small enough to spread
+MAX_CHUNK = 100_000  # grid points per task: its matrices and eigenvalues stay ~0.1 GB
+#: Most eigenvalue problems of one sweep (grid points x speeds): 1e8 take
+#: ~8 minutes in one process (~5 us each, measured: 2000 points at the 201
+#: default speeds in 2 s); more are refused rather than run silently for an
+#: hour: fewer points or speeds, or several sweeps.
+MAX_EVALUATIONS = 100_000_000
 RESULT_COLUMNS = ["weave_speed", "capsize_speed", "stable_low", "stable_high", "stable_width",
                   "stable_ranges", "max_real"]
 
@@ -120,6 +127,18 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
         raise BikemodelsError("give --workers or --scheduler, not both")
     if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
         raise BikemodelsError(f"--workers must be an integer from 1 to 256, got {workers!r}")
+    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.strip()):
+        raise BikemodelsError(f"--scheduler must be an address like tcp://HOST:PORT, "
+                              f"got {scheduler!r}")
+    for name, value, lo, hi in (("chunk", chunk, 1, MAX_CHUNK), ("retries", retries, 0, 100)):
+        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+            raise BikemodelsError(f"{name} must be an integer from {lo} to {hi}, got {value!r}")
+    total = math.prod(len(v) for v in axes.values())
+    if total * speeds.size > MAX_EVALUATIONS:
+        raise BikemodelsError(f"{total:,} grid points at {speeds.size} speeds are "
+                              f"{total * speeds.size:.3g} eigenvalue problems; at most "
+                              f"{MAX_EVALUATIONS:.3g} (sweep.MAX_EVALUATIONS): fewer points "
+                              f"or speeds, or several sweeps")
     names = list(axes)
     points = grid_points(axes)
     chunks = [points[i:i + chunk] for i in range(0, len(points), chunk)]
@@ -154,7 +173,7 @@ def _on_dask(task, chunks, base_values, names, speeds, workers, scheduler, retri
         if scheduler is not None:
             try:
                 client = Client(scheduler, timeout="5s")
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError, TypeError) as exc:  # ValueError: a bad port
                 raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
             where = f"scheduler {scheduler}"
         else:
