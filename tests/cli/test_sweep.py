@@ -44,6 +44,7 @@ def test_cli_json(run_bikemodels, tmp_path, monkeypatch):
     (["--vary", "rcR=0:0.3:1000000000"], "at most 5,000,000 points"),  # was a MemoryError
     (["--vary", "rcR=0:0.3:1"], "N = 1 gives LO only"),  # was: LO alone, silently
     (["--vary", "rcR=0:0.3:3", "--scheduler", "127.0.0.1:abc"], "cannot connect"),
+    (["--vary", "rcR=0:0.3:3", "--scheduler", "tcp://127.0.0.1:99999"], "cannot connect"),
     (["--vary", "rcR=0:0.3:2000", "--vary", "rcF=0:0.2:2000", "--quiet"], "MAX_EVALUATIONS"),
     (["--vary", "rcR=0:0.3:3", "--plot", ""], "file name is empty"),
     (["--vary", "rcR=0:0.3:3", "--plot", "dir.png"], "not a regular file"),

@@ -173,7 +173,9 @@ def _on_dask(task, chunks, base_values, names, speeds, workers, scheduler, retri
         if scheduler is not None:
             try:
                 client = Client(scheduler, timeout="5s")
-            except (OSError, TimeoutError, ValueError, TypeError) as exc:  # ValueError: a bad port
+            # any failure here is one of the address: OSError, TimeoutError,
+            # ValueError (port 'abc'), AssertionError (port 99999) seen
+            except Exception as exc:  # noqa: BLE001
                 raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
             where = f"scheduler {scheduler}"
         else:
