@@ -11,10 +11,19 @@ import math
 import os
 import re
 import stat
+from pathlib import Path
 
 import numpy as np
 
-from .errors import FileFormatError
+from .errors import FileFormatError, ParameterError
+
+
+def file_path(path) -> Path:
+    """``path`` (a str or os.PathLike) as a Path; anything else is a
+    ParameterError (an int would be taken for an open file descriptor)."""
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
+        raise ParameterError("path", f"must be a file name (str or os.PathLike), got {path!r}")
+    return Path(path)
 
 
 def read_regular_file(path, limit: int, limit_name: str) -> bytes:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bikemodels.braking import BrakingModel, Manoeuvre, assemble, bump, run, trapezoid
-from bikemodels.braking import limits
+from bikemodels.braking import inputs, limits, parameters, riders, road
 from bikemodels.braking.riders import rider as shipped_rider
 from bikemodels.errors import ParameterError
 
@@ -172,3 +172,59 @@ def test_plant_run_steps_are_checked(plant, steps):
     with pytest.raises(ParameterError) as err:
         plant.run(1e-3, steps, CONTROLLER(lambda *args: 1))
     assert err.value.parameter == "steps"
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: inputs.read_pressure_csv(123), "path"),  # an int: an open file descriptor
+    (lambda: riders.load_rider(None), "path"),
+    (lambda: parameters.load_frame(5), "path"),
+    (lambda: inputs.pressure_input(5), "pressure"),
+    (lambda: road.road_input(5), "road"),
+    (lambda: trapezoid(700 * BAR, 50 * BAR, 0.2, release="x"), "release"),
+    (lambda: trapezoid(700 * BAR, 50 * BAR, 0.2, rear_level=math.nan), "rear_level"),
+    (lambda: BrakingModel.for_rider(grip=["good"]), "grip"),
+    (lambda: Manoeuvre(5.0, trapezoid(700 * BAR, 50 * BAR, 0.2), accelerate="yes"),
+     "accelerate"),
+])
+def test_wrong_types_are_named(call, name):
+    with pytest.raises(ParameterError) as err:
+        call()
+    assert err.value.parameter == name
+
+
+@pytest.mark.parametrize("time, front", [(["a", "b"], [0, 1]), ([0, 1], None),
+                                         ([0, None], [0, 1])])
+def test_pressure_series_of_non_numbers(time, front):
+    with pytest.raises(ParameterError):
+        inputs.PressureSeries(time, front)
+
+
+@pytest.mark.parametrize("speed", [math.nan, 1e300, -1.0])
+def test_static_equilibrium_rolling_speed_is_checked(model, speed):
+    with pytest.raises(ParameterError) as err:
+        model.static_equilibrium(speed=speed)
+    assert err.value.parameter == "speed"
+
+
+@pytest.mark.parametrize("kwargs, name", [({"substeps": 2**40}, "substeps"),
+                                          ({"substeps": "2"}, "substeps"),
+                                          ({"max_substeps": 1.5}, "max_substeps"),
+                                          ({"jacobian_reuse": 0}, "jacobian_reuse")])
+def test_plant_settings_are_named(model, kwargs, name):
+    with pytest.raises(ParameterError) as err:
+        model.plant(20 * KMH, **kwargs)
+    assert err.value.parameter == name
+
+
+def test_the_plant_clock_and_settings_are_read_only(plant):
+    native = plant.native_plant
+    for attribute, value in (("t", math.nan), ("substeps", 0), ("max_substeps", 0),
+                             ("rtol", math.nan)):
+        with pytest.raises(AttributeError):
+            setattr(native, attribute, value)
+
+
+def test_scaling_a_frame_to_a_nan_size_is_refused():
+    with pytest.raises(ParameterError) as err:
+        parameters.load_frame().scaled_to(math.nan)
+    assert err.value.parameter == "frame_size"

@@ -118,3 +118,20 @@ def test_ill_defined_bounds_refused_before_the_solver(monkeypatch, vary, what):
     with pytest.raises(ParameterError) as err:
         optimize("min-weave-speed", vary)
     assert err.value.parameter == what
+
+
+@pytest.mark.parametrize("args, kwargs", [
+    (("min-weave-speed", 5), {}), (("min-weave-speed", {"rcR": (0, "x")}), {}),
+    (("min-weave-speed", {"rcR": 5}), {}), ((5, {"rcR": (0, 0.3)}), {}),
+    (("min-weave-speed", {"rcR": (0, 0.3)}), {"constraints": "capsize_speed>=6"}),
+    (("min-weave-speed", {"rcR": (0, 0.3)}), {"constraints": [6]}),
+    (("min-weave-speed", {"rcR": (0, 0.3)}), {"max_iter": 0}),
+    (("min-weave-speed", {"rcR": (0, 0.3)}), {"parameters": "benchmark"}),
+    (("max-stable-range:1e308", {"rcR": (0, 0.3)}), {}),
+    (("min-weave-speed", {"rcR": (0, 0.3)}), {"constraints": ["capsize_speed>=1e308"]}),
+])
+def test_api_refuses_with_a_named_error(args, kwargs):
+    """One BikemodelsError, before IPOPT (was: TypeError, ValueError, OverflowError)."""
+    from bikemodels.errors import BikemodelsError
+    with pytest.raises(BikemodelsError):
+        optimize(*args, **kwargs)

@@ -60,3 +60,17 @@ def test_existing_scheduler_keeps_finished_chunks_when_one_always_fails(in_proce
     ok = res.frame.index < 9
     pd.testing.assert_frame_equal(res.frame[ok], in_process.frame[ok], check_exact=True)
     assert res.frame.loc[~ok, "weave_speed"].isna().all()
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"chunk": 0}, {"chunk": 2.5}, {"retries": -1}, {"speeds": "fast"},
+    {"speeds": np.linspace(0, 1e4, 11)}, {"speeds": np.linspace(0, 10, 200_001)},
+    {"vary": {"rcR": "abc"}}, {"vary": 5}, {"vary": [5]}, {"vary": {"rcR": np.zeros(6_000_000)}},
+    {"vary": "rcR=0:0.3:1"}, {"parameters": "benchmark"}, {"scheduler": ""},
+])
+def test_api_refuses_with_a_named_error(kwargs):
+    """One BikemodelsError (was: raw ValueError, TypeError, MemoryError)."""
+    from bikemodels.errors import BikemodelsError
+    args = {"vary": {"rcR": [0.0, 0.1]}, **kwargs}
+    with pytest.raises(BikemodelsError):
+        sweep(args.pop("vary"), **args)

@@ -853,9 +853,11 @@ cdef class Plant:
     cdef double[::1] pv, qv, yv, scratch, atolv
     cdef int[::1] piv
     cdef object q_arr, y_arr, p_arr
-    cdef public double t
-    cdef public int substeps, max_substeps
-    cdef public double rtol
+    # read-only: the clock counts the steps taken, and the step settings are
+    # checked once, in __init__ (a NaN clock or zero substeps reached the C step)
+    cdef readonly double t
+    cdef readonly int substeps, max_substeps
+    cdef readonly double rtol
     cdef bm_integration_stats counts
     cdef bm_jacobian_reuse reuse
 

@@ -11,12 +11,11 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import FileFormatError, ParameterError
-from ..files import read_unit_csv
+from ..files import file_path, read_unit_csv
 
 #: Highest line pressure accepted [Pa]: 500 bar, several times what bicycle
 #: hydraulic brakes reach (the paper's test rider lifts the rear near 80 bar).
@@ -49,7 +48,7 @@ class PressureSeries:
     name: str = ""
 
     def __post_init__(self):
-        t = np.asarray(self.time, dtype=float)
+        t = _floats(self.time, "time")
         if t.ndim != 1 or t.size < 2:
             raise ParameterError("pressure", "a series needs at least two samples")
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
@@ -67,10 +66,12 @@ class PressureSeries:
         if t[-1] > MAX_DURATION:
             raise ParameterError("pressure", f"the series ends at {t[-1]:g} s; a braking phase "
                                  f"lasts at most {MAX_DURATION:g} s (inputs.MAX_DURATION)")
+        if self.front is None:
+            raise ParameterError("pressure", "front pressure must be given, one per time")
         for label, values in (("front", self.front), ("rear", self.rear)):
             if values is None:
                 continue
-            v = np.asarray(values, dtype=float)
+            v = _floats(values, f"{label} pressure")
             if v.shape != t.shape or not np.all(np.isfinite(v)):
                 raise ParameterError("pressure", f"{label} pressure must be finite, one per time")
             if np.any(v < 0):
@@ -98,6 +99,13 @@ class PressureSeries:
 
     def breakpoints(self):
         return [float(x) for x in self.time]
+
+
+def _floats(values, what):
+    try:
+        return np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError("pressure", f"{what} must be numbers") from None
 
 
 def _ramp(t, v, k):
@@ -132,7 +140,8 @@ def trapezoid(rate, level, hold, release=None, rear_level=0.0) -> PressureSeries
     release = rate if release is None else release
     if isinstance(release, bool) or not isinstance(release, numbers.Real) \
             or not (math.isfinite(release) and release > 0):
-        raise ParameterError("release", f"release rate must be positive, got {release / 1e5:g} bar/s")
+        raise ParameterError("release", f"release rate must be a positive number [Pa/s], "
+                                        f"got {release!r}")
     if isinstance(rear_level, bool) or not isinstance(rear_level, numbers.Real) \
             or not (math.isfinite(rear_level) and 0 <= rear_level <= MAX_PRESSURE):
         raise ParameterError("rear_level", f"must lie in [0, {MAX_PRESSURE / 1e5:g}] bar "
@@ -196,7 +205,7 @@ def _column(name, unit, path, line):
 
 def read_pressure_csv(path) -> PressureSeries:
     """A pressure series from a CSV file (see the module docstring)."""
-    path = Path(path)
+    path = file_path(path)
     data, lines = read_unit_csv(
         path, MAX_FILE_BYTES, "inputs.MAX_FILE_BYTES",
         lambda name, unit, line: _column(name, unit, path, line),
@@ -225,6 +234,8 @@ def read_pressure_csv(path) -> PressureSeries:
 
 def pressure_input(spec: str) -> PressureSeries:
     """The CLI's --pressure: ``trapezoid:RATE,LEVEL,HOLD[,RELEASE]`` or a CSV path."""
+    if not isinstance(spec, str):
+        raise ParameterError("pressure", f"must be a string, got {spec!r}")
     if spec.startswith("trapezoid:"):
         return parse_trapezoid(spec[len("trapezoid:"):])
     return read_pressure_csv(spec)

@@ -81,6 +81,9 @@ class Manoeuvre:
         _check_number("stop_speed", self.stop_speed, 0, self.speed, "m/s (the speed)",
                       low_open=True)
         _check_number("sample_rate", self.sample_rate, 0, MAX_SAMPLE_RATE, "Hz", low_open=True)
+        for key in ("accelerate", "stop_at_nose_over"):
+            if not isinstance(getattr(self, key), bool):
+                raise ParameterError(key, f"must be True or False, got {getattr(self, key)!r}")
         _check_number("rtol", self.rtol, 0, 1e-1, "", low_open=True)
         _check_number("atol", self.atol, 0, 1e-1, "", low_open=True)
         rows = (max(self.free_roll, 1e-3) + self.pressure.duration + self.after) \

@@ -143,6 +143,7 @@ class BrakingModel:
 
         Solved once per parameter vector: the coordinates are kept with the
         bytes of ``self.p`` they were solved for (a changed p solves again)."""
+        check_input("speed", speed, 0.0, MAX_SPEED, "m/s")
         key = self.p.tobytes()
         if self._static is None or self._static[0] != key:
             self._static = (key, self._solve_static())

@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 
 from .. import tyre
 from ..errors import FileFormatError, ParameterError
-from ..files import read_toml
+from ..files import file_path, read_toml
 from . import limits
 from .riders import DATA, Rider, rider as shipped_rider
 
@@ -70,7 +70,7 @@ GRIP_NAMES = tuple(tyre.GRIPS)
 
 
 def _read_toml(path, table):
-    path = Path(path)
+    path = file_path(path)
     data = read_toml(path)
     if table not in data or not isinstance(data[table], dict):
         raise FileFormatError(path, None, f"expected a [{table}] table")
@@ -130,6 +130,7 @@ class Frame:
         the steer axis and the grip also by 0.4 x the change in x (shorter
         reach); hubs, crank bearing and masses stay. The saddle follows the
         rider (assemble)."""
+        size = limits.check("frame", "frame_size", size)
         d = dict(self.values)
         delta = size - self.frame_size
         axis = np.array([d["D_x"] - d["C_x"], d["D_z"] - d["C_z"]])
@@ -261,7 +262,7 @@ class BrakingParameters:
 
 def tyre_values(grip="good", tir=None) -> dict:
     """MF 5.2 coefficients of the shipped 47-622 tyre and the grip's scaling."""
-    if grip not in tyre.GRIPS:
+    if not isinstance(grip, str) or grip not in tyre.GRIPS:
         raise ParameterError("grip", f"unknown grip {grip!r}; known: {', '.join(tyre.GRIPS)}")
     props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
     mf = tyre.MagicFormula(props)

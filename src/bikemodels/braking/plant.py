@@ -20,6 +20,8 @@ from .tolerances import absolute_tolerances
 
 # Calls of the fixed-step plant one difference Jacobian may serve.
 JACOBIAN_REUSE = 8
+# Most substeps of one call (and calls per Jacobian): the native Plant's bound.
+MAX_SUBSTEPS = 1_000_000
 
 
 class BrakingPlant:
@@ -48,6 +50,14 @@ class BrakingPlant:
 
     def __init__(self, model, y0, q0, substeps=1, rtol=1e-3, atol=1e-6,
                  max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
+        for name, value, lo in (("substeps", substeps, 1), ("max_substeps", max_substeps, 1),
+                                ("jacobian_reuse", jacobian_reuse, 1)):
+            if value is None and name == "max_substeps":
+                continue
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
+                    or not lo <= value <= MAX_SUBSTEPS:
+                raise ParameterError(name, f"must be an integer from {lo} to {MAX_SUBSTEPS}, "
+                                           f"got {value!r}")
         self.model = model
         self._in_use = threading.Lock()  # held by the running call (step + outputs, run)
         self._tyre_slots = model.native.output_slots("tyres")  # read at every step

@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import FileFormatError, ParameterError
-from ..files import read_toml
+from ..files import file_path, read_toml
 from . import limits
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -159,6 +159,8 @@ _RIDER_KEYS = {"name", "sex", "stature", "mass", "inseam", "frame_size", "source
 
 
 def rider_from_dict(d: dict, where="rider") -> Rider:
+    if not isinstance(d, dict):
+        raise FileFormatError(where, None, f"a rider must be a table, got {d!r}")
     unknown = set(d) - _RIDER_KEYS
     if unknown:
         raise FileFormatError(where, None, f"unknown rider keys {sorted(unknown)}; known: "
@@ -194,7 +196,7 @@ def rider_from_dict(d: dict, where="rider") -> Rider:
 
 def load_riders(path=DATA / "riders.toml") -> dict:
     """All riders of a TOML file ([riders.<name>] tables) by name."""
-    path = Path(path)
+    path = file_path(path)
     data = read_toml(path)
     riders = data.get("riders")
     if not isinstance(riders, dict) or not riders:
@@ -209,7 +211,7 @@ def load_riders(path=DATA / "riders.toml") -> dict:
 
 def load_rider(path) -> Rider:
     """One rider from a TOML file: a [rider] table, or a single [riders.<name>]."""
-    path = Path(path)
+    path = file_path(path)
     data = read_toml(path)
     if "rider" in data:
         if not isinstance(data["rider"], dict):

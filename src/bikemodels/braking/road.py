@@ -23,12 +23,11 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import FileFormatError, ParameterError
-from ..files import read_unit_csv
+from ..files import file_path, read_unit_csv
 
 #: Steepest road slope dz/dx the point-follower contact accepts (11.3 deg).
 MAX_SLOPE = 0.2
@@ -198,7 +197,7 @@ def _column(name, unit, path, line):
 
 def read_road_csv(path) -> RoadProfile:
     """A profile from a CSV file (see the module docstring)."""
-    path = Path(path)
+    path = file_path(path)
     data, lines = read_unit_csv(
         path, MAX_FILE_BYTES, "road.MAX_FILE_BYTES",
         lambda name, unit, line: _column(name, unit, path, line),
@@ -221,6 +220,8 @@ def read_road_csv(path) -> RoadProfile:
 
 def road_input(spec: str) -> RoadProfile:
     """The CLI's --road: ``bump:HEIGHT,LENGTH,POSITION`` (m) or a CSV path."""
+    if not isinstance(spec, str):
+        raise ParameterError("road", f"must be a string, got {spec!r}")
     if spec.startswith("bump:"):
         return parse_bump(spec[len("bump:"):])
     return read_road_csv(spec)

@@ -31,19 +31,37 @@ MAX_GRID_POINTS = 5_000_000
 def parse_bounds(vary) -> dict:
     """{'rcR': (lo, hi)} from a mapping or 'NAME=LO:HI' strings."""
     out = {}
-    items = vary.items() if isinstance(vary, dict) else (_split_bounds(v) for v in vary)
-    for name, (lo, hi) in items:
-        if name not in PARAMETER_NAMES:
-            raise ParameterError(name, f"unknown; the parameters are {', '.join(PARAMETER_NAMES)}")
+    items = vary.items() if isinstance(vary, dict) else (_split_bounds(v) for v in _specs(vary))
+    for name, bounds in items:
+        if not isinstance(name, str) or name not in PARAMETER_NAMES:
+            raise ParameterError(str(name), f"unknown; the parameters are "
+                                            f"{', '.join(PARAMETER_NAMES)}")
         if name in out:
             raise ParameterError(name, "varied twice")
-        lo, hi = float(lo), float(hi)
+        try:
+            lo, hi = (float(b) for b in bounds)
+        except (TypeError, ValueError):
+            raise ParameterError(name, f"bounds must be two numbers (lo, hi), got "
+                                       f"{bounds!r}") from None
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ParameterError(name, f"bounds must be finite with lower < upper, got {lo}:{hi}")
         out[name] = (lo, hi)
     if not out:
         raise BikemodelsError("nothing to vary: give at least one NAME=LO:HI")
     return out
+
+
+def _specs(vary):
+    """The 'NAME=...' strings of a --vary list (a lone string is one of them)."""
+    specs = [vary] if isinstance(vary, str) else vary
+    try:
+        specs = list(specs)
+    except TypeError:
+        raise BikemodelsError(f"vary must be a mapping or 'NAME=...' strings, got "
+                              f"{vary!r}") from None
+    if not all(isinstance(s, str) for s in specs):
+        raise BikemodelsError(f"vary must be a mapping or 'NAME=...' strings, got {vary!r}")
+    return specs
 
 
 def _split_bounds(text):
@@ -61,14 +79,23 @@ def _split_bounds(text):
 def parse_axes(specs, base: WhippleParameters) -> dict:
     """{'rcR': values} from 'NAME=LO:HI:N' strings or a mapping of arrays, checked."""
     axes = {}
-    items = specs.items() if isinstance(specs, dict) else (_split_axis(s) for s in specs)
+    if not isinstance(base, WhippleParameters):
+        raise BikemodelsError(f"parameters must be WhippleParameters, got "
+                              f"{type(base).__name__}")
+    items = specs.items() if isinstance(specs, dict) else (_split_axis(s) for s in _specs(specs))
     for name, values in items:
-        if name not in PARAMETER_NAMES:
+        if not isinstance(name, str) or name not in PARAMETER_NAMES:
             raise BikemodelsError(f"--vary {name}: unknown parameter; the parameters are "
                                   f"{', '.join(PARAMETER_NAMES)}")
         if name in axes:
             raise BikemodelsError(f"--vary {name}: varied twice")
-        values = np.asarray(values, dtype=float).ravel()
+        try:
+            values = np.asarray(values, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise BikemodelsError(f"--vary {name}: values must be numbers") from None
+        if values.size > MAX_GRID_POINTS:
+            raise BikemodelsError(f"--vary {name}: {values.size} values; the grid has at most "
+                                  f"{MAX_GRID_POINTS:,} points")
         if values.size < 1 or not np.isfinite(values).all():
             raise BikemodelsError(f"--vary {name}: needs finite values")
         axes[name] = values

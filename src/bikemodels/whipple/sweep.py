@@ -34,6 +34,7 @@ from ..errors import BikemodelsError
 from . import hurwitz, stability
 from .design_space import grid_points, linear_matrices_batch, parse_axes
 from .parameters import WhippleParameters
+from .stability_limits import MAX_SPEED, MAX_SPEEDS
 
 DEFAULT_SPEEDS = np.linspace(0.0, 10.0, 201)
 CHUNK = 250  # grid points per task: ~0.1-0.2 s of work, small enough to spread
@@ -117,12 +118,19 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
     and result (the default); on Dask it must be picklable and importable
     by the workers, e.g. a wrapper that instruments or faults the chunks.
     """
-    base = parameters or WhippleParameters.benchmark()
+    base = WhippleParameters.benchmark() if parameters is None else parameters
     axes = parse_axes(vary, base)
-    speeds = DEFAULT_SPEEDS if speeds is None else np.asarray(speeds, dtype=float)
+    try:
+        speeds = DEFAULT_SPEEDS if speeds is None else np.asarray(speeds, dtype=float)
+    except (TypeError, ValueError):
+        raise BikemodelsError("speeds must be numbers") from None
     if speeds.ndim != 1 or speeds.size < 2 or not np.isfinite(speeds).all() \
             or not (np.diff(speeds) > 0).all() or speeds[0] < 0:
         raise BikemodelsError("speeds must be at least two increasing, finite, non-negative values")
+    if speeds.size > MAX_SPEEDS or speeds[-1] > MAX_SPEED:
+        raise BikemodelsError(f"speeds: at most {MAX_SPEEDS} of them up to {MAX_SPEED:g} m/s "
+                              f"(stability.MAX_SPEEDS, MAX_SPEED), got {speeds.size} up to "
+                              f"{speeds[-1]:g} m/s")
     if workers is not None and scheduler is not None:
         raise BikemodelsError("give --workers or --scheduler, not both")
     if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
