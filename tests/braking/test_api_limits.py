@@ -40,6 +40,7 @@ def test_plant_start_speed_as_the_cli(model, speed):
     ({"T_drive": 1e300}, "T_drive"),  # was: "reduced mass matrix is singular"
     ({"T_drive": -1e4}, "T_drive"),
     ({"dt": 1e9}, "dt"),  # was: "reduced mass matrix is singular"
+    ({"dt": 0.05}, "dt"),  # fails at once: above limits.MAX_PLANT_STEP
     ({"dt": 0.0}, "dt"),
     ({"dt": math.nan}, "dt"),
     ({"dt": 1e-300}, "dt"),
@@ -228,3 +229,15 @@ def test_scaling_a_frame_to_a_nan_size_is_refused():
     with pytest.raises(ParameterError) as err:
         parameters.load_frame().scaled_to(math.nan)
     assert err.value.parameter == "frame_size"
+
+
+def test_a_step_too_long_for_its_inputs_says_so(model):
+    """20 ms at 500 bar fails at once (measured); the message points at the
+    step, not only at the projection, and the plant keeps its state."""
+    from bikemodels.braking.inputs import MAX_PRESSURE
+    from bikemodels.errors import BikemodelsError
+    plant = model.plant(20 * KMH)
+    y = plant.native_plant.y
+    with pytest.raises(BikemodelsError, match="a shorter dt or a larger max_substeps"):
+        plant.step(limits.MAX_PLANT_STEP, p_front=MAX_PRESSURE)
+    assert plant.t == 0.0 and np.array_equal(plant.native_plant.y, y)

@@ -82,8 +82,11 @@ class BrakingPlant:
                 self.native_plant.step(dt, inputs)
             except BikemodelsError:
                 raise
-            except ValueError as exc:
-                raise BikemodelsError(f"plant step: {exc}") from None
+            except ValueError as exc:  # most often the step, not the model: say so
+                raise BikemodelsError(
+                    f"plant step: {exc} (a step of {dt:g} s in at most "
+                    f"{self.native_plant.max_substeps} substeps: a shorter dt or a larger "
+                    f"max_substeps may pass; the plant keeps the state before it)") from None
             return self._outputs()
 
     @contextmanager
