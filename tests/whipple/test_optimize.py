@@ -135,3 +135,15 @@ def test_api_refuses_with_a_named_error(args, kwargs):
     from bikemodels.errors import BikemodelsError
     with pytest.raises(BikemodelsError):
         optimize(*args, **kwargs)
+
+
+@pytest.mark.parametrize("make", [
+    lambda o: o.Objective("max-margin", (0.0, 1e308)), lambda o: o.Objective("fastest"),
+    lambda o: o.Constraint("capsize_speed", ">=", 1e308), lambda o: o.Constraint("speed", ">=", 6.0),
+    lambda o: o.Constraint("weave_speed", "==", 6.0),
+])
+def test_objectives_and_constraints_made_directly_are_bounded_too(make):
+    from bikemodels.errors import BikemodelsError
+    from bikemodels.whipple import optimize as module
+    with pytest.raises(BikemodelsError):
+        make(module)

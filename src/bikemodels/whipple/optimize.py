@@ -67,6 +67,14 @@ class Objective:
     kind: str
     band: tuple = ()  # (V1, V2) for max-margin, (VMAX,) for max-stable-range
 
+    def __post_init__(self):  # made directly, not by parse: the same bounds
+        if self.kind not in OBJECTIVES or not isinstance(self.band, tuple) or not all(
+                isinstance(v, (int, float)) and math.isfinite(v) and abs(v) <= MAX_SPEED
+                for v in self.band):
+            raise BikemodelsError(f"objective {self.kind!r} {self.band!r}: one of "
+                                  f"{', '.join(OBJECTIVES)} with finite speeds up to "
+                                  f"{MAX_SPEED:g} m/s")
+
     @classmethod
     def parse(cls, text: str) -> "Objective":
         kind, *rest = text.split(":")
@@ -96,6 +104,14 @@ class Constraint:
     quantity: str
     sense: str  # ">=" or "<="
     value: float
+
+    def __post_init__(self):  # made directly, not by parse: the same bounds
+        if self.quantity not in QUANTITIES or self.sense not in (">=", "<=") \
+                or not isinstance(self.value, (int, float)) \
+                or not (math.isfinite(self.value) and 0 < self.value <= MAX_SPEED):
+            raise BikemodelsError(f"constraint {self.quantity!r} {self.sense!r} "
+                                  f"{self.value!r}: one of {', '.join(QUANTITIES)}, >= or <=, "
+                                  f"a speed in (0, {MAX_SPEED:g}] m/s")
 
     @classmethod
     def parse(cls, text: str) -> "Constraint":
