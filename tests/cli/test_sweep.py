@@ -77,4 +77,5 @@ def test_stdout_that_refuses_the_table_leaves_no_plot(run_bikemodels, tmp_path, 
     monkeypatch.setattr(sys, "stdout", Full())
     out = run_bikemodels("sweep", "--vary", "rcR=0:0.3:3", "--quiet", "--plot", "s.png")
     assert out.returncode == 2 and "No space left on device" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1  # no "plot written" for a removed plot
     assert list(tmp_path.iterdir()) == []

@@ -77,6 +77,7 @@ def run(args) -> int:
 
         title = ", ".join(f"{k} = {v:.4g}" for k, v in res.optimum.items()) + f" ({res.status})"
         made.append(plot_eigenvalues(res.stability, args.plot, title=title))
-        sys.stderr.write(f"plot written to {args.plot}\n")
     write_result(text, made)
+    if made:  # said once it stands: a refused stdout removes it again
+        sys.stderr.write(f"plot written to {args.plot}\n")
     return 0 if res.status == "converged" else 1

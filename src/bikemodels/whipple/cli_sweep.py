@@ -61,8 +61,9 @@ def run(args) -> int:
     if args.plot is not None:
         plot_sweep(res, args.plot)
         made.append(args.plot)
-        sys.stderr.write(f"plot written to {args.plot}\n")
     write_result(text, made)
+    if made:  # said once it stands: a refused stdout removes it again
+        sys.stderr.write(f"plot written to {args.plot}\n")
     if res.failed:
         lost = sum(hi - lo for lo, hi, _ in res.failed)
         sys.stderr.write(f"bikemodels sweep: {lost} of {len(res.frame)} rows failed after retries "
