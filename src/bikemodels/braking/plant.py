@@ -50,13 +50,13 @@ class BrakingPlant:
 
     def __init__(self, model, y0, q0, substeps=1, rtol=1e-3, atol=1e-6,
                  max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
-        for name, value, lo in (("substeps", substeps, 1), ("max_substeps", max_substeps, 1),
-                                ("jacobian_reuse", jacobian_reuse, 1)):
-            if value is None and name == "max_substeps":
+        for name, value in (("substeps", substeps), ("max_substeps", max_substeps),
+                            ("jacobian_reuse", jacobian_reuse)):
+            if value is None and name == "max_substeps":  # the default: 16 x substeps
                 continue
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
-                    or not lo <= value <= MAX_SUBSTEPS:
-                raise ParameterError(name, f"must be an integer from {lo} to {MAX_SUBSTEPS}, "
+                    or not 1 <= value <= MAX_SUBSTEPS:
+                raise ParameterError(name, f"must be an integer from 1 to {MAX_SUBSTEPS}, "
                                            f"got {value!r}")
         self.model = model
         self._in_use = threading.Lock()  # held by the running call (step + outputs, run)
