@@ -6,7 +6,6 @@ states, a clock that counted steps that never happened). A call while
 another runs is now refused with ConcurrentUseError, and the plant's clock
 and state are exactly those of the calls that ran, one after the other.
 """
-import ctypes
 import threading
 
 import numpy as np

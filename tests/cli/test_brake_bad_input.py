@@ -91,7 +91,7 @@ def test_bad_frame_files_exit_2_naming_the_line(brake, tmp_path, key, value):
     out = brake(*ARGS, "--frame", "f.toml")
     assert out.returncode == 2 and out.stdout == "", out.stderr
     assert len(out.stderr.strip().splitlines()) == 1, out.stderr
-    assert f"f.toml:" in out.stderr and key in out.stderr, out.stderr
+    assert "f.toml:" in out.stderr and key in out.stderr, out.stderr
 
 
 @pytest.mark.parametrize("plot, message", [
