@@ -18,7 +18,8 @@ from scipy.optimize import brentq
 
 from .. import tyre
 from ..errors import FileFormatError, ParameterError
-from ..files import read_toml
+from ..files import file_path, read_toml
+from . import limits
 from .riders import DATA, Rider, rider as shipped_rider
 
 FRAME_KEYS = ["B_x", "B_z", "C_x", "C_z", "D_x", "D_z", "F_x", "F_z", "G_x", "G_z", "H_x",
@@ -49,7 +50,7 @@ GRIP_NAMES = tuple(tyre.GRIPS)
 
 
 def _read_toml(path, table):
-    path = Path(path)
+    path = file_path(path)
     data = read_toml(path)
     if table not in data or not isinstance(data[table], dict):
         raise FileFormatError(path, None, f"expected a [{table}] table")
@@ -63,7 +64,7 @@ def _line_of(path, key):
     return None
 
 
-def _numbers(path, values, keys, optional):
+def _numbers(path, values, keys, optional, table):
     unknown = set(values) - set(keys) - optional
     if unknown:
         key = sorted(unknown)[0]
@@ -83,7 +84,17 @@ def _numbers(path, values, keys, optional):
             raise FileFormatError(path, _line_of(path, key),
                                   "must be positive" if key not in _MAY_BE_ZERO
                                   else "must not be negative", key=key)
+        why = limits.out_of_range(table, key, value)
+        if why:
+            raise FileFormatError(path, _line_of(path, key), why, key=key)
         out[key] = value
+    for key in sorted(optional - {"name"}):  # checked; E_x, E_z are not used
+        if key in values:
+            why = limits.out_of_range(table, key, values[key])
+            if why:
+                raise FileFormatError(path, _line_of(path, key), why, key=key)
+    if "name" in values and not isinstance(values["name"], str):
+        raise FileFormatError(path, _line_of(path, "name"), "must be a string", key="name")
     return out
 
 
@@ -99,6 +110,7 @@ class Frame:
         the steer axis and the grip also by 0.4 x the change in x (shorter
         reach); hubs, crank bearing and masses stay. The saddle follows the
         rider (assemble)."""
+        size = limits.check("frame", "frame_size", size)
         d = dict(self.values)
         delta = size - self.frame_size
         axis = np.array([d["D_x"] - d["C_x"], d["D_z"] - d["C_z"]])
@@ -113,21 +125,21 @@ class Frame:
 def load_frame(path=DATA / "frame_61.toml") -> Frame:
     """A hardtail frame from a TOML file laid out like data/frame_61.toml."""
     path, values = _read_toml(path, "frame")
-    numbers = _numbers(path, values, FRAME_KEYS, FRAME_OPTIONAL)
+    numbers = _numbers(path, values, FRAME_KEYS, FRAME_OPTIONAL, "frame")
     size = values.get("frame_size", 0.61)
     return Frame(str(values.get("name", path.stem)), float(size), numbers)
 
 
 def load_passive_rider(path=DATA / "passive_rider.toml") -> dict:
     path, values = _read_toml(path, "passive_rider")
-    return _numbers(path, values, PASSIVE_KEYS, set())
+    return _numbers(path, values, PASSIVE_KEYS, set(), "passive_rider")
 
 
 def load_brake(path=DATA / "brake.toml") -> dict:
     """The model's brake parameters (mu_pad, A_piston, v_char) from a file
     laid out like data/brake.toml (pad friction, pistons, stick-slip speed)."""
     path, values = _read_toml(path, "brake")
-    b = _numbers(path, values, BRAKE_KEYS, set())
+    b = _numbers(path, values, BRAKE_KEYS, set(), "brake")
     return {"mu_pad": b["mu_pad"],
             "A_piston": b["pistons_per_pad"] * math.pi * b["piston_diameter"] ** 2 / 4,
             "v_char": b["v_char_kmh"] / 3.6}
@@ -136,7 +148,7 @@ def load_brake(path=DATA / "brake.toml") -> dict:
 def load_contact(path=DATA / "contact.toml") -> dict:
     """Numerical smoothing lengths and end stops (data/contact.toml)."""
     path, values = _read_toml(path, "contact")
-    return _numbers(path, values, CONTACT_KEYS, set())
+    return _numbers(path, values, CONTACT_KEYS, set(), "contact")
 
 
 @dataclass
@@ -237,8 +249,9 @@ class BrakingParameters:
         for key, value in changes.items():
             if key not in self.values:
                 raise ParameterError(key, "no such model parameter")
-            if not math.isfinite(float(value)):
-                raise ParameterError(key, f"must be finite, got {value!r}")
+            table = next((t for t in ("frame", "passive_rider", "model")
+                          if limits.limits_of(t, key)), "model")
+            limits.check(table, key, value)
         return BrakingParameters(dict(self.values, **{k: float(v) for k, v in changes.items()}),
                                  self.frame, self.rider, self.grip, self.posture, list(self.notes))
 
@@ -247,7 +260,7 @@ def tyre_values(grip="good", tir=None) -> dict:
     """MF 5.2 coefficients of a tyre (default the shipped 47-622; ``tir``: any
     MF-Tyre property file) and the grip's scaling (the file's
     [BIKEMODELS_GRIPS] section, else fitted to the grip's Burckhardt curve)."""
-    if grip not in tyre.GRIPS:
+    if not isinstance(grip, str) or grip not in tyre.GRIPS:
         raise ParameterError("grip", f"unknown grip {grip!r}; known: {', '.join(tyre.GRIPS)}")
     props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
     mf = tyre.MagicFormula(props)
@@ -298,6 +311,21 @@ def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip
     The tyre radius and vertical stiffness stay the frame's (Table 2)."""
     if isinstance(rider, str):
         rider = shipped_rider(rider)
+    if not isinstance(rider, Rider):
+        raise ParameterError("rider", f"must be a Rider or a shipped rider's name, got "
+                                      f"{rider!r}")
+    if frame is not None and not isinstance(frame, Frame):
+        raise ParameterError("frame", f"must be a Frame (load_frame(path)) or None, got "
+                                      f"{frame!r}")
+    if passive is not None and not isinstance(passive, dict):
+        raise ParameterError("passive", f"must be a dict of the passive rider's values "
+                                        f"(load_passive_rider()) or None, got {passive!r}")
+    if passive is not None:
+        missing = [k for k in PASSIVE_KEYS if k not in passive]
+        if missing:
+            raise ParameterError("passive", f"missing {missing}")
+        passive = {k: limits.check("passive_rider", k, v) for k, v in passive.items()}
+    g, slope = limits.check("model", "g", g), limits.check("model", "slope", slope)
     frame = load_frame() if frame is None else frame
     notes = []
     if fit_frame_size and abs(frame.frame_size - rider.frame_size) > 1e-9:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from dataclasses import dataclass
 
@@ -33,9 +34,16 @@ from ..errors import BikemodelsError
 from . import hurwitz, stability
 from .design_space import grid_points, linear_matrices_batch, parse_axes
 from .parameters import WhippleParameters
+from .stability_limits import MAX_SPEED, MAX_SPEEDS
 
 DEFAULT_SPEEDS = np.linspace(0.0, 10.0, 201)
 CHUNK = 250  # grid points per task: ~0.1-0.2 s of work, small enough to spread
+MAX_CHUNK = 100_000  # grid points per task: its matrices and eigenvalues stay ~0.1 GB
+#: Most eigenvalue problems of one sweep (grid points x speeds): 1e8 take
+#: ~8 minutes in one process (~5 us each, measured: 2000 points at the 201
+#: default speeds in 2 s); more are refused rather than run silently for an
+#: hour: fewer points or speeds, or several sweeps.
+MAX_EVALUATIONS = 100_000_000
 RESULT_COLUMNS = ["weave_speed", "capsize_speed", "stable_low", "stable_high", "stable_width",
                   "stable_ranges", "max_real"]
 
@@ -110,16 +118,35 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
     and result (the default); on Dask it must be picklable and importable
     by the workers, e.g. a wrapper that instruments or faults the chunks.
     """
-    base = parameters or WhippleParameters.benchmark()
+    base = WhippleParameters.benchmark() if parameters is None else parameters
     axes = parse_axes(vary, base)
-    speeds = DEFAULT_SPEEDS if speeds is None else np.asarray(speeds, dtype=float)
+    try:
+        speeds = DEFAULT_SPEEDS if speeds is None else np.asarray(speeds, dtype=float)
+    except (TypeError, ValueError):
+        raise BikemodelsError("speeds must be numbers") from None
     if speeds.ndim != 1 or speeds.size < 2 or not np.isfinite(speeds).all() \
             or not (np.diff(speeds) > 0).all() or speeds[0] < 0:
         raise BikemodelsError("speeds must be at least two increasing, finite, non-negative values")
+    if speeds.size > MAX_SPEEDS or speeds[-1] > MAX_SPEED:
+        raise BikemodelsError(f"speeds: at most {MAX_SPEEDS} of them up to {MAX_SPEED:g} m/s "
+                              f"(stability.MAX_SPEEDS, MAX_SPEED), got {speeds.size} up to "
+                              f"{speeds[-1]:g} m/s")
     if workers is not None and scheduler is not None:
         raise BikemodelsError("give --workers or --scheduler, not both")
     if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
         raise BikemodelsError(f"--workers must be an integer from 1 to 256, got {workers!r}")
+    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.strip()):
+        raise BikemodelsError(f"--scheduler must be an address like tcp://HOST:PORT, "
+                              f"got {scheduler!r}")
+    for name, value, lo, hi in (("chunk", chunk, 1, MAX_CHUNK), ("retries", retries, 0, 100)):
+        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+            raise BikemodelsError(f"{name} must be an integer from {lo} to {hi}, got {value!r}")
+    total = math.prod(len(v) for v in axes.values())
+    if total * speeds.size > MAX_EVALUATIONS:
+        raise BikemodelsError(f"{total:,} grid points at {speeds.size} speeds are "
+                              f"{total * speeds.size:.3g} eigenvalue problems; at most "
+                              f"{MAX_EVALUATIONS:.3g} (sweep.MAX_EVALUATIONS): fewer points "
+                              f"or speeds, or several sweeps")
     names = list(axes)
     points = grid_points(axes)
     chunks = [points[i:i + chunk] for i in range(0, len(points), chunk)]
@@ -154,7 +181,9 @@ def _on_dask(task, chunks, base_values, names, speeds, workers, scheduler, retri
         if scheduler is not None:
             try:
                 client = Client(scheduler, timeout="5s")
-            except (OSError, TimeoutError) as exc:
+            # any failure here is one of the address: OSError, TimeoutError,
+            # ValueError (port 'abc'), AssertionError (port 99999) seen
+            except Exception as exc:  # noqa: BLE001
                 raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
             where = f"scheduler {scheduler}"
         else:
