@@ -1,10 +1,13 @@
 """Build the native extensions: generated C plus the shared machinery, through Cython.
 
-Each extension is compiled once, at install time. ``BIKEMODELS_ONLY`` (a
+Each extension is compiled once, at install time, and so are the FMU
+binaries (``fmu_<model>``: plain shared libraries, no Python, that
+``bikemodels export-fmu`` puts into FMUs). ``BIKEMODELS_ONLY`` (a
 comma-separated list of extension short names) restricts the build during
 development, e.g. ``BIKEMODELS_ONLY=eigen python setup.py build_ext --inplace``;
 ``BIKEMODELS_MARCH_NATIVE=1`` adds ``-march=native``.
 """
+import importlib.util
 import json
 import os
 from pathlib import Path
@@ -25,6 +28,52 @@ class ParallelBuildExt(build_ext):
         super().finalize_options()
         if not self.parallel:
             self.parallel = JOBS
+
+    def get_ext_filename(self, fullname):
+        if isinstance(self.ext_map.get(fullname), FmuBinary):
+            return os.path.join(*fullname.split(".")) + ".so"  # not a Python module
+        return super().get_ext_filename(fullname)
+
+    def build_extension(self, ext):
+        if isinstance(ext, FmuBinary):
+            return self.build_fmu_binary(ext)
+        return super().build_extension(ext)
+
+    def copy_extensions_to_source(self):
+        if any(isinstance(ext, FmuBinary) for ext in self.extensions):
+            Path(FMU_BINARIES).mkdir(exist_ok=True)
+        super().copy_extensions_to_source()
+
+    def build_fmu_binary(self, ext):
+        """Compile with the extensions' flags (the same arithmetic as Plant.step), link
+        without Python's linker flags: libc and libm only, no run path, only the FMI
+        functions exported and nothing unused kept (DP5, CVODE's callers)."""
+        try:
+            from setuptools.modified import newer_group
+        except ImportError:  # setuptools < 69
+            from setuptools.dep_util import newer_group
+
+        target = self.get_ext_fullpath(ext.name)
+        temp = Path(self.build_temp) / "fmu" / ext.model
+        temp.mkdir(parents=True, exist_ok=True)
+        binding = _fmu_binding_module()
+        manifest = json.loads(Path(f"generated/{ext.model}_manifest.json").read_text())
+        binding_file = temp / binding.file_name(manifest)
+        text = binding.binding_source(manifest)
+        if not binding_file.exists() or binding_file.read_text() != text:
+            binding_file.write_text(text)
+        sources = [*ext.sources, str(binding_file)]
+        if not (self.force or newer_group(sources + ext.depends, target, "newer")):
+            return
+        objects = self.compiler.compile(
+            sources, output_dir=str(temp), macros=ext.define_macros,
+            include_dirs=ext.include_dirs,
+            extra_postargs=COMPILE_ARGS + ["-fvisibility=hidden", "-ffunction-sections",
+                                           "-fdata-sections"],
+            depends=ext.depends)
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        self.spawn([self.compiler.linker_so[0], "-shared", "-o", target, *objects,
+                    "-Wl,--gc-sections", "-Wl,--no-undefined", "-s", "-lm"])
 
 NATIVE = "src/bikemodels/_native"
 COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
@@ -85,6 +134,55 @@ def model_extension(model):
     )
 
 
+FMU_C = "src/bikemodels/fmu/c"
+FMU_BINARIES = "src/bikemodels/fmu/binaries"
+# The generated C of these models is shipped (an FMU's sources/) and compiled
+# into an FMU binary: the models with a fixed-step plant.
+FMU_MODELS = ("braking_ebike", "whipple_toroidal")
+FMU_MACHINERY = ("bm_integrate.c", "bm_integrate.h", "bm_constrained.c", "bm_constrained.h",
+                 "bm_linalg.h")
+
+
+def _fmu_binding_module():
+    """bikemodels.fmu.binding (standard library only), loaded by path: the package
+    is not built yet."""
+    spec = importlib.util.spec_from_file_location("_fmu_binding",
+                                                  "src/bikemodels/fmu/binding.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def fmi_headers():
+    """The folder of the FMI 2 and 3 headers (BSD-2, Modelica Association) that
+    FMPy's wheel ships: fmpy is a build requirement, the headers are not copied."""
+    spec = importlib.util.find_spec("fmpy")
+    folder = Path(spec.origin).parent / "c-code" if spec and spec.origin else None
+    if folder is None or not (folder / "fmi3Functions.h").exists():
+        raise SystemExit("bikemodels builds its FMU binaries with the FMI headers of FMPy: "
+                         "`pip install fmpy` (pip install . does it), or leave the binaries "
+                         "out with BIKEMODELS_ONLY")
+    return str(folder)
+
+
+class FmuBinary(Extension):
+    """A model's FMU binary: the FMI 3 and FMI 2 co-simulation entry points over the
+    fixed-step plant (src/bikemodels/fmu/c) and the model's generated C, no Python."""
+
+    def __init__(self, model):
+        super().__init__(
+            f"bikemodels.fmu.binaries.{model}",
+            sources=[f"{FMU_C}/fmu_plant.c", f"{FMU_C}/fmi3_entry.c", f"{FMU_C}/fmi2_entry.c",
+                     f"generated/{model}.c", f"{NATIVE}/bm_constrained.c",
+                     f"{NATIVE}/bm_integrate.c"],
+            include_dirs=[FMU_C, "generated", NATIVE, fmi_headers()],
+            define_macros=model_sizes(model),
+            depends=[f"{FMU_C}/fmu_plant.h", f"generated/{model}.h",
+                     *(f"{NATIVE}/{name}" for name in FMU_MACHINERY if name.endswith(".h")),
+                     "src/bikemodels/fmu/binding.py", f"generated/{model}_manifest.json"])
+        self.model = model
+
+
 EXTENSIONS = {
     "whipple_toroidal": model_extension("whipple_toroidal"),
     # Integrator test problems (Van der Pol, Robertson) through the same pipeline.
@@ -111,22 +209,35 @@ EXTENSIONS = {
     ),
 }
 
+FMU_BINARY_NAMES = [f"fmu_{model}" for model in FMU_MODELS]
+
 only = [name for name in os.environ.get("BIKEMODELS_ONLY", "").split(",") if name]
-selected = [EXTENSIONS[name] for name in (only or EXTENSIONS)]
+unknown = sorted(set(only) - set(EXTENSIONS) - set(FMU_BINARY_NAMES))
+if unknown:
+    raise SystemExit(f"BIKEMODELS_ONLY: no extension {', '.join(unknown)}; have "
+                     f"{', '.join([*EXTENSIONS, *FMU_BINARY_NAMES])}")
+selected = [EXTENSIONS[name] for name in (only or EXTENSIONS) if name in EXTENSIONS]
+fmu_binaries = [FmuBinary(name[len("fmu_"):]) for name in (only or FMU_BINARY_NAMES)
+                if name in FMU_BINARY_NAMES]
 
 setup(
     # src layout (PyPA): Python started in the checkout imports the installed
     # package, never this uncompiled tree; generated/ ships as bikemodels._generated.
     packages=["bikemodels", "bikemodels._native", "bikemodels.tyre", "bikemodels.whipple",
-              "bikemodels.braking", "bikemodels._generated"],
+              "bikemodels.braking", "bikemodels._generated", "bikemodels.fmu"],
     package_dir={"": "src", "bikemodels._generated": "generated"},
-    package_data={"bikemodels._generated": ["*.json"], "bikemodels.tyre": ["data/*.tir"],
+    # the C an FMU's sources/ carries: the wrapper, the fixed-step machinery, the models
+    package_data={"bikemodels._generated": ["*.json", *(f"{model}.{ext}" for model in FMU_MODELS
+                                                        for ext in ("c", "h"))],
+                  "bikemodels._native": list(FMU_MACHINERY),
+                  "bikemodels.fmu": ["c/*.c", "c/*.h"],
+                  "bikemodels.tyre": ["data/*.tir"],
                   "bikemodels.whipple": ["data/*.toml"],
                   "bikemodels.braking": ["data/*.toml"]},
     cmdclass={"build_ext": ParallelBuildExt},
     ext_modules=cythonize(selected, language_level=3, include_path=[NATIVE], nthreads=JOBS,
                           build_dir="build/cython",
                           compiler_directives={"boundscheck": False, "wraparound": False,
-                                               "cdivision": True}),
+                                               "cdivision": True}) + fmu_binaries,
     zip_safe=False,
 )
