@@ -10,6 +10,7 @@ development, e.g. ``BIKEMODELS_ONLY=eigen python setup.py build_ext --inplace``;
 import importlib.util
 import json
 import os
+import sys
 from pathlib import Path
 
 import numpy
@@ -217,8 +218,9 @@ if unknown:
     raise SystemExit(f"BIKEMODELS_ONLY: no extension {', '.join(unknown)}; have "
                      f"{', '.join([*EXTENSIONS, *FMU_BINARY_NAMES])}")
 selected = [EXTENSIONS[name] for name in (only or EXTENSIONS) if name in EXTENSIONS]
+# (GNU ld's flags: the FMU binaries are built on Linux)
 fmu_binaries = [FmuBinary(name[len("fmu_"):]) for name in (only or FMU_BINARY_NAMES)
-                if name in FMU_BINARY_NAMES]
+                if name in FMU_BINARY_NAMES and sys.platform.startswith("linux")]
 
 setup(
     # src layout (PyPA): Python started in the checkout imports the installed

@@ -364,6 +364,17 @@ class BrakingModel:
     def energy(self, q, u, x=None):
         return float(self.native.evaluate("energy", q=q, u=u, p=self.p, x=x)[0])
 
+    def export_fmu(self, path, fmi_version=3, *, speed=20 / 3.6, substeps=1, rtol=1e-3,
+                   atol=1e-6, max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
+        """Write the plant as an FMI co-simulation FMU (``fmi_version`` 3 or 2, no
+        Python inside) starting as ``plant(speed, ...)`` [m/s]; see bikemodels.fmu.
+        Returns the path."""
+        from ..fmu.braking import export_braking
+
+        return export_braking(self, path, fmi_version, speed=speed, substeps=substeps,
+                              rtol=rtol, atol=atol, max_substeps=max_substeps,
+                              jacobian_reuse=jacobian_reuse)
+
 
 class BrakingPlant:
     """Fixed-step plant for model-in-the-loop use: ``step(dt, p_front, p_rear,

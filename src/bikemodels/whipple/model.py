@@ -222,6 +222,20 @@ class Whipple:
             out.append(ev(**e) if isinstance(e, dict) else ev(*e))
         return out
 
+    def export_fmu(self, path, fmi_version=3, *, speed: float = 5.0, roll: float = 0.0,
+                   steer: float = 0.0, roll_rate: float = 0.0, steer_rate: float = 0.0,
+                   substeps=1, rtol=1e-3, atol=1e-6, max_substeps=None, jacobian_reuse=1):
+        """Write the fixed-step plant (``native.plant``) as an FMI co-simulation FMU
+        (``fmi_version`` 3 or 2, no Python inside) starting at ``upright_state(speed,
+        roll, ...)``; inputs the roll, steer and rear-wheel torques. See
+        bikemodels.fmu. Returns the path."""
+        from ..fmu.whipple import export_whipple
+
+        return export_whipple(self, path, fmi_version, speed=speed, roll=roll, steer=steer,
+                              roll_rate=roll_rate, steer_rate=steer_rate, substeps=substeps,
+                              rtol=rtol, atol=atol, max_substeps=max_substeps,
+                              jacobian_reuse=jacobian_reuse)
+
     def simulate(self, duration: float, q0=None, u0=None, *, speed: float = 5.0,
                  roll: float = 0.0, steer: float = 0.0, roll_rate: float = 0.0,
                  steer_rate: float = 0.0, r=None, t_eval=None, method: str = "native",

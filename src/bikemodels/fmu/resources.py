@@ -1,0 +1,81 @@
+"""resources/plant.txt: the export as the C wrapper reads it at instantiation.
+
+Whitespace-separated tokens in a fixed order (read_export in c/fmu_plant.c):
+
+    bikemodels-fmu-plant 1
+    token TOKEN                      (the FMU's instantiation token / GUID)
+    model NAME SOURCE_HASH           (the generated model the binary is built for)
+    sizes n n_r n_p n_x n_tables ny n_out
+    names NAME ...                   (every variable, by value reference)
+    parameters P ...                 (n_p)
+    structural 0|1 ...               (n_p: 1 = fixed at export)
+    inputs R ...                     (n_r start values)
+    input_min R ...  input_max R ...
+    state Y ...                      (ny: the reduced start state)
+    coordinates Q ...                (n: its full coordinates)
+    atol_divisor D ...               (ny)
+    projection_tolerance TOL
+    controls RTOL ATOL SUBSTEPS MAX_SUBSTEPS JACOBIAN_REUSE
+    table K N S... F... DF...        (per table: N knots, values, slopes)
+    output SCALE_PARAMETER LOWER N_TERMS (SOURCE INDEX SIGN)...   (per output)
+    end
+
+Real numbers are the 16 hex digits of their IEEE 754 bits: exact, and read
+the same in any locale. SCALE_PARAMETER is a parameter index or -1, LOWER
+NaN for none, SOURCE q, u, x, lam or a generated function's name.
+"""
+from __future__ import annotations
+
+import math
+import struct
+
+import numpy as np
+
+from .plant import PlantExport
+
+
+def bits(value: float) -> str:
+    return struct.pack(">d", float(value)).hex()
+
+
+def _line(keyword, values) -> str:
+    return " ".join([keyword, *(bits(v) for v in values)])
+
+
+def plant_text(export: PlantExport, token: str) -> str:
+    man = export.manifest
+    sizes = man["sizes"]
+    names = [item["name"] for item in man["parameters"]]
+    variables = export.variables()
+    c = export.controls
+    lines = [
+        "bikemodels-fmu-plant 1",
+        f"token {token}",
+        f"model {man['model']} {man['source_hash']}",
+        "sizes " + " ".join(str(v) for v in (
+            sizes["n_q"], sizes["n_r"], sizes["n_p"], sizes["n_x"], len(man.get("tables", [])),
+            len(export.y0), len(export.outputs))),
+        "names " + " ".join(v.name for v in variables),
+        _line("parameters", export.p),
+        "structural " + " ".join("1" if flag else "0" for flag in export.structural),
+        _line("inputs", [v.start for v in variables if v.kind == "input"]),
+        _line("input_min", export.input_min),
+        _line("input_max", export.input_max),
+        _line("state", export.y0),
+        _line("coordinates", export.q0),
+        _line("atol_divisor", export.atol_divisor),
+        _line("projection_tolerance", [export.projection_tolerance]),
+        f"controls {bits(c['rtol'])} {bits(c['atol'])} {c['substeps']} {c['max_substeps']} "
+        f"{c['jacobian_reuse']}",
+    ]
+    for k in range(len(man.get("tables", []))):
+        table = export.tables[k] if k < len(export.tables) else None
+        s, f, df = (np.zeros(0),) * 3 if table is None else table
+        lines.append(f"table {k} {len(s)} " + " ".join(bits(v) for v in (*s, *f, *df)))
+    for o in export.outputs:
+        scale = -1 if o.scale_parameter is None else names.index(o.scale_parameter)
+        lower = math.nan if o.lower is None else o.lower
+        terms = " ".join(f"{source} {index} {sign}" for source, index, sign in o.terms)
+        lines.append(f"output {scale} {bits(lower)} {len(o.terms)} {terms}")
+    lines.append("end")
+    return "\n".join(lines) + "\n"
