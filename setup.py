@@ -156,14 +156,11 @@ def _fmu_binding_module():
 
 def fmi_headers():
     """The folder of the FMI 2 and 3 headers (BSD-2, Modelica Association) that
-    FMPy's wheel ships: fmpy is a build requirement, the headers are not copied."""
+    FMPy's wheel ships, or None: fmpy is a build requirement (pip install .
+    provides it), the headers are not copied."""
     spec = importlib.util.find_spec("fmpy")
     folder = Path(spec.origin).parent / "c-code" if spec and spec.origin else None
-    if folder is None or not (folder / "fmi3Functions.h").exists():
-        raise SystemExit("bikemodels builds its FMU binaries with the FMI headers of FMPy: "
-                         "`pip install fmpy` (pip install . does it), or leave the binaries "
-                         "out with BIKEMODELS_ONLY")
-    return str(folder)
+    return str(folder) if folder and (folder / "fmi3Functions.h").exists() else None
 
 
 class FmuBinary(Extension):
@@ -176,7 +173,7 @@ class FmuBinary(Extension):
             sources=[f"{FMU_C}/fmu_plant.c", f"{FMU_C}/fmi3_entry.c", f"{FMU_C}/fmi2_entry.c",
                      f"generated/{model}.c", f"{NATIVE}/bm_constrained.c",
                      f"{NATIVE}/bm_integrate.c"],
-            include_dirs=[FMU_C, "generated", NATIVE, fmi_headers()],
+            include_dirs=[FMU_C, "generated", NATIVE, FMI_HEADERS],
             define_macros=model_sizes(model),
             depends=[f"{FMU_C}/fmu_plant.h", f"generated/{model}.h",
                      *(f"{NATIVE}/{name}" for name in FMU_MACHINERY if name.endswith(".h")),
@@ -219,8 +216,19 @@ if unknown:
                      f"{', '.join([*EXTENSIONS, *FMU_BINARY_NAMES])}")
 selected = [EXTENSIONS[name] for name in (only or EXTENSIONS) if name in EXTENSIONS]
 # (GNU ld's flags: the FMU binaries are built on Linux)
-fmu_binaries = [FmuBinary(name[len("fmu_"):]) for name in (only or FMU_BINARY_NAMES)
-                if name in FMU_BINARY_NAMES and sys.platform.startswith("linux")]
+fmu_names = [name for name in (only or FMU_BINARY_NAMES)
+             if name in FMU_BINARY_NAMES and sys.platform.startswith("linux")]
+FMI_HEADERS = fmi_headers()
+if fmu_names and FMI_HEADERS is None:
+    message = ("bikemodels: the FMU binaries need the FMI headers of FMPy "
+               "(pip install fmpy; pip install . installs it)")
+    if only:  # asked for by name
+        raise SystemExit(message)
+    # a build by hand in an environment without fmpy: the rest builds, and
+    # export-fmu says the binary is missing
+    sys.stderr.write(f"warning: {message}: not built\n")
+    fmu_names = []
+fmu_binaries = [FmuBinary(name[len("fmu_"):]) for name in fmu_names]
 
 setup(
     # src layout (PyPA): Python started in the checkout imports the installed

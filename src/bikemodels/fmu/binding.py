@@ -10,10 +10,8 @@ before the package is built.
 """
 from __future__ import annotations
 
-# Functions the descriptor points at: (bm_model field, generated function).
-DESCRIPTOR_FUNCTIONS = (("eom", "eom"), ("constraints", "constraints"),
-                        ("holonomic", "holonomic"), ("events", "events"),
-                        ("lookup_arguments", "lookup_arguments"))
+# The generated functions the descriptor points at (bm_model's fields of the same name).
+DESCRIPTOR_FUNCTIONS = ("eom", "constraints", "holonomic", "events", "lookup_arguments")
 
 
 def file_name(manifest: dict) -> str:
@@ -40,8 +38,8 @@ def binding_source(manifest: dict) -> str:
         "n_events": f"{upper}_N_EVENTS", "dep_q": f"{upper}_DEPENDENT_COORDINATES",
         "dep_u": f"{upper}_DEPENDENT_SPEEDS",
     }
-    for field, name in DESCRIPTOR_FUNCTIONS:
-        fields[field] = f"{model}_{name}" if name in functions else "NULL"
+    for name in DESCRIPTOR_FUNCTIONS:
+        fields[name] = f"{model}_{name}" if name in functions else "NULL"
     fields["n_lookups"] = f"{upper}_N_LOOKUPS" if lookups else "0"
     fields["n_tables"] = f"{upper}_N_TABLES" if lookups else "0"
     fields["lookup_table"] = f"{upper}_LOOKUP_TABLES" if lookups else "NULL"

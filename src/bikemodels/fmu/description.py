@@ -83,7 +83,7 @@ def fmi2(export: PlantExport, token: str, source_files) -> bytes:
     root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=export.title,
                       guid=token, description=export.description,
                       generationTool=f"bikemodels {__version__}",
-                      variableNamingConvention="flat", numberOfEventIndicators="0")
+                      variableNamingConvention="flat")
     cs = ET.SubElement(root, "CoSimulation", modelIdentifier=export.model,
                        canHandleVariableCommunicationStepSize="true",
                        canNotUseMemoryManagementFunctions="true",

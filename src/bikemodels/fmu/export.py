@@ -129,7 +129,8 @@ def binary(model: str) -> Path:
     if not path.is_file():
         raise BikemodelsError(
             f"FMU export: the binary of {model} is not built ({path}); install the package "
-            f"(pip install .), or in a checkout: python setup.py build_ext --inplace")
+            f"(pip install .), or in a checkout: python setup.py build_ext --inplace with "
+            f"fmpy installed (its FMI headers)")
     return path
 
 

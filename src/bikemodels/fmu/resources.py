@@ -31,6 +31,7 @@ import struct
 
 import numpy as np
 
+from ..errors import BikemodelsError
 from .plant import PlantExport
 
 
@@ -47,6 +48,12 @@ def plant_text(export: PlantExport, token: str) -> str:
     sizes = man["sizes"]
     names = [item["name"] for item in man["parameters"]]
     variables = export.variables()
+    for v in variables:  # one token each, and unique: the C finds them by position
+        if not v.name.isidentifier():
+            raise BikemodelsError(f"FMU export: the variable name {v.name!r} is not an "
+                                  "identifier")
+    if len({v.name for v in variables}) != len(variables):
+        raise BikemodelsError("FMU export: two variables have the same name")
     c = export.controls
     lines = [
         "bikemodels-fmu-plant 1",

@@ -19,7 +19,7 @@ typedef struct {
     double start_time;
 } instance;
 
-static void log_message(void *env, int error, const char *message)
+static void log_error(void *env, const char *message)
 {
     const instance *in = env;
     if (!in->logger) return;
@@ -31,8 +31,7 @@ static void log_message(void *env, int error, const char *message)
         text[at++] = *s;
     }
     text[at] = '\0';
-    in->logger(in->environment, in->name, error ? fmi2Error : fmi2OK,
-               error ? "logStatusError" : "logEvents", text);
+    in->logger(in->environment, in->name, fmi2Error, "logStatusError", text);
 }
 
 static fmi2Status status(int result)
@@ -120,11 +119,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     char *folder = folder_of_uri(fmuResourceLocation);
     if (fmuType != fmi2CoSimulation)
-        log_message(in, 1, "this FMU is for co-simulation only");
+        log_error(in, "this FMU is for co-simulation only");
     else if (!folder)
-        log_message(in, 1, "the resource location must be a file URI (file:///...)");
+        log_error(in, "the resource location must be a file URI (file:///...)");
     else
-        in->plant = fmu_plant_new(fmuGUID, folder, log_message, in);
+        in->plant = fmu_plant_new(fmuGUID, folder, log_error, in);
     free(folder);
     if (!in->plant) {
         free(in->name);

@@ -17,12 +17,10 @@ typedef struct {
     fmi3LogMessageCallback log;
 } instance;
 
-static void log_message(void *env, int error, const char *message)
+static void log_error(void *env, const char *message)
 {
     const instance *in = env;
-    if (in->log)
-        in->log(in->environment, error ? fmi3Error : fmi3OK,
-                error ? "logStatusError" : "logEvents", message);
+    if (in->log) in->log(in->environment, fmi3Error, "logStatusError", message);
 }
 
 static fmi3Status status(int result)
@@ -90,11 +88,11 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName,
     in->environment = instanceEnvironment;
     in->log = logMessage;
     if (eventModeUsed) {
-        log_message(in, 1, "this FMU has no event mode (eventModeUsed must be false)");
+        log_error(in, "this FMU has no event mode (eventModeUsed must be false)");
         free(in);
         return NULL;
     }
-    in->plant = fmu_plant_new(instantiationToken, resourcePath, log_message, in);
+    in->plant = fmu_plant_new(instantiationToken, resourcePath, log_error, in);
     if (!in->plant) {
         free(in);
         return NULL;

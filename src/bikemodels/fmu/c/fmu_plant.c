@@ -83,7 +83,7 @@ static int fail(fmu_plant *m, const char *format, ...)
     va_start(args, format);
     vsnprintf(message, sizeof(message), format, args);
     va_end(args);
-    if (m && m->log) m->log(m->env, 1, message);
+    if (m->log) m->log(m->env, message);
     return -1;
 }
 
@@ -420,7 +420,10 @@ fmu_plant *fmu_plant_new(const char *token, const char *resources, fmu_log log, 
     reader rd = {m, NULL, 0};
     int ok = token && resources;
     if (!ok) fail(m, "no instantiation token or resource folder given");
-    if (ok) ok = (m->w = bm_work_new(m->md)) != NULL;
+    if (ok && !(m->w = bm_work_new(m->md))) {
+        fail(m, "cannot allocate the model's workspace");
+        ok = 0;
+    }
     if (ok && !(m->text = read_file(m, resources))) ok = 0;
     rd.cur = m->text;
     if (ok) ok = read_export(m, &rd, token) == 0;

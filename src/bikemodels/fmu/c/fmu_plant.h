@@ -44,9 +44,8 @@ typedef struct {
 
 extern const fmu_binding fmu_model_binding;
 
-/* Log sink of an instance (the entry points adapt it to their FMI version):
- * error says whether the message reports an error. */
-typedef void (*fmu_log)(void *env, int error, const char *message);
+/* Where an instance's errors go (the entry points adapt it to their FMI version). */
+typedef void (*fmu_log)(void *env, const char *message);
 
 typedef struct fmu_plant fmu_plant;
 
