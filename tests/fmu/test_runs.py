@@ -1,6 +1,7 @@
 """Stepped by FMPy, the FMUs give the plant's run: every output of the braking FMU
 equals BrakingPlant.step through a lock-up and a nose-over, and the Whipple FMU
-equals its native Plant.step, for FMI 3 and FMI 2 (to 1e-12; the same C)."""
+equals its native Plant.step, for FMI 3 and FMI 2 (to 1e-12; the same C), at a fixed
+step and at steps of changing length."""
 import numpy as np
 import pytest
 
@@ -71,4 +72,21 @@ def test_whipple_run_equals_the_native_plant(models, exported, version):
     assert [out["front_contact_x"], out["front_contact_y"]] == pytest.approx(front[3:5],
                                                                              rel=1e-12)
     assert abs(out["steer"]) > 1e-3  # the pulse turned it
+    fmu.free()
+
+
+@pytest.mark.parametrize("version", [3, 2])
+def test_variable_communication_steps(models, exported, version):
+    # each doStep is one plant step of its own h: 0.5, 1 and 2 ms in turn
+    _, folder = exported("lockup", version)
+    fmu = Slave(folder).initialize()
+    plant = models["lockup"].plant(SPEED)
+    t = 0.0
+    for k in range(300):
+        h = (0.5e-3, 1e-3, 2e-3)[k % 3]
+        p = min(t * RAMP, 100 * BAR)
+        out, ref = fmu.step(h, p_front=p), plant.step(h, p_front=p)
+        t += h
+        assert out == pytest.approx({n: ref[n] for n in out}, rel=1e-12, abs=1e-12), k
+    assert fmu.get("time")["time"] == pytest.approx(plant.t, rel=1e-15)
     fmu.free()
