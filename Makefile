@@ -8,7 +8,7 @@ SOURCES := pyproject.toml setup.py $(shell find src generated -type f \
 	\( -name '*.py' -o -name '*.pyx' -o -name '*.pxi' -o -name '*.c' -o -name '*.h' \
 	-o -name '*.json' -o -name '*.tir' -o -name '*.toml' -o -name '*.yaml' -o -name '*.yml' -o -name '*.txt' -o -name '*.csv' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: setup install test test-slow demo generate bench clean sundials
+.PHONY: setup install test test-slow demo generate bench docs clean sundials
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -54,5 +54,12 @@ bench: install
 	$(BIN)/python -m pip install -q ".[bench]"
 	$(BIN)/python -m bench.run_all
 
+# The documentation site, warnings as errors: the API reference imports the
+# installed package (docstrings), the CLI reference its argparse parser.
+docs: install
+	$(BIN)/python -m pip install -q ".[docs]"
+	$(BIN)/python -m sphinx -b html -W --keep-going docs docs/_build/html
+	@echo "site: docs/_build/html/index.html"
+
 clean:
-	rm -rf build out $(VENV) *.egg-info
+	rm -rf build out $(VENV) *.egg-info docs/_build

@@ -105,37 +105,60 @@ class WhippleParameters:
 
     Attributes
     ----------
-    w : wheelbase [w], m
-    c : trail [c], m
-    lam : steer axis tilt from vertical [lambda], rad; pi/2 minus head angle
-    g : gravitational acceleration [g], m/s^2
-    rR : rear wheel radius [r_R], m
-    mR : rear wheel mass [m_R], kg
-    IRxx, IRyy : rear wheel inertia about a diameter and about the axle
+    w : float
+        wheelbase [w], m
+    c : float
+        trail [c], m
+    lam : float
+        steer axis tilt from vertical [lambda], rad; pi/2 minus head angle
+    g : float
+        gravitational acceleration [g], m/s^2
+    rR : float
+        rear wheel radius [r_R], m
+    mR : float
+        rear wheel mass [m_R], kg
+    IRxx, IRyy : float
+        rear wheel inertia about a diameter and about the axle
         [I_Rxx, I_Ryy], kg m^2
-    xB, zB : rear frame (with rider) centre of mass [x_B, z_B], m
-    mB : rear frame (with rider) mass [m_B], kg
-    IBxx, IByy, IBzz, IBxz : rear frame inertia about its centre of mass
+    xB, zB : float
+        rear frame (with rider) centre of mass [x_B, z_B], m
+    mB : float
+        rear frame (with rider) mass [m_B], kg
+    IBxx, IByy, IBzz, IBxz : float
+        rear frame inertia about its centre of mass
         [I_Bxx, I_Byy, I_Bzz, I_Bxz], kg m^2
-    xH, zH : front frame (fork and handlebar) centre of mass [x_H, z_H], m
-    mH : front frame mass [m_H], kg
-    IHxx, IHyy, IHzz, IHxz : front frame inertia about its centre of mass
+    xH, zH : float
+        front frame (fork and handlebar) centre of mass [x_H, z_H], m
+    mH : float
+        front frame mass [m_H], kg
+    IHxx, IHyy, IHzz, IHxz : float
+        front frame inertia about its centre of mass
         [I_Hxx, I_Hyy, I_Hzz, I_Hxz], kg m^2
-    rF : front wheel radius [r_F], m
-    mF : front wheel mass [m_F], kg
-    IFxx, IFyy : front wheel inertia about a diameter and about the axle
+    rF : float
+        front wheel radius [r_F], m
+    mF : float
+        front wheel mass [m_F], kg
+    IFxx, IFyy : float
+        front wheel inertia about a diameter and about the axle
         [I_Fxx, I_Fyy], kg m^2
-    rcR, rcF : rear and front tyre crown radii (not in Meijaard; 0 is his
+    rcR, rcF : float
+        rear and front tyre crown radii (not in Meijaard; 0 is his
         knife-edge wheel), m
 
-    Raises :class:`~bikemodels.errors.ParameterError` on a non-numeric or
-    non-finite value, a non-positive mass, radius, wheelbase or ``g``,
-    ``|lam| >= pi/2``, a crown radius outside ``[0, 100 r]``, a value
-    outside :data:`LIMITS`, or an inertia matrix that is not positive
-    definite. Principal moments that break the triangle inequality
-    ``I1 + I2 >= I3`` give one :class:`~bikemodels.errors.InertiaWarning`
-    (measured inertias do), or a ``ParameterError`` with
-    ``strict_inertia=True`` (a keyword of the constructor, not a field).
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        On a non-numeric or non-finite value, a non-positive mass, radius,
+        wheelbase or ``g``, ``|lam| >= pi/2``, a crown radius outside
+        ``[0, 100 r]``, a value outside :data:`LIMITS`, or an inertia matrix
+        that is not positive definite; with ``strict_inertia=True`` (a
+        keyword of the constructor, not a field) also on what warns below.
+
+    Warns
+    -----
+    ~bikemodels.errors.InertiaWarning
+        Once, for principal moments that break the triangle inequality
+        ``I1 + I2 >= I3`` (measured inertias do).
     """
 
     w: float

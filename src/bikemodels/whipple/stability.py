@@ -239,32 +239,44 @@ class Crossing:
 class StabilityResult:
     """Eigenvalues over a speed grid with labelled modes and critical speeds.
 
-    Fields
-    ------
-    speeds : (n,) float, the requested speeds [m/s] (what is listed).
-    eigenvalues : (n, 4) complex [1/s], sorted per speed (real part
-        descending, then imaginary part descending).
-    modes : (n, 4) str, the label of each eigenvalue (see module docstring).
-    weave_speed : first speed >= 0 where the weave becomes stable (its
-        largest real part crosses zero downwards), or None in this range.
-    capsize_speed : first speed >= 0 where the capsize root crosses zero
-        upwards (becomes unstable), or None in this range.
-    stable_ranges : list of (lo, hi): where all real parts < 0. An end that
-        equals an end of ``scan_range`` is the end of the scan, not a
-        crossing: the range may continue beyond it.
-    mode_stable_ranges : {'weave', 'capsize', 'caster': [(lo, hi), ...]},
-        where that mode's (largest) real part is < 0, ends as for
-        ``stable_ranges``. Keeps visible what has no crossing: with a 0.3 m
-        front crown the weave is stable at every scanned speed above 0 but
-        has no weave speed (its real part is 0 at v = 0, the scan's start).
-    double_root_speed : first speed where the weave pair is born (two real
-        roots merge into a complex pair with increasing speed), or None.
-    double_root_value : the double root there [1/s], or None.
-    crossings : every zero crossing of the weave (largest real part),
-        capsize and caster real parts, in order of speed; the direction is
-        with respect to increasing speed (negative speeds included).
-    scan_range : (lo, hi) [m/s], where critical speeds were searched.
-    scan_step : the internal scan's largest step [m/s].
+    Attributes
+    ----------
+    speeds : (n,) ndarray of float
+        The requested speeds [m/s] (what is listed).
+    eigenvalues : (n, 4) ndarray of complex
+        [1/s], sorted per speed (real part descending, then imaginary part
+        descending).
+    modes : (n, 4) ndarray of str
+        The label of each eigenvalue (see module docstring).
+    weave_speed : float or None
+        First speed >= 0 where the weave becomes stable (its largest real
+        part crosses zero downwards), or None in this range.
+    capsize_speed : float or None
+        First speed >= 0 where the capsize root crosses zero upwards
+        (becomes unstable), or None in this range.
+    stable_ranges : list of (lo, hi)
+        Where all real parts < 0. An end that equals an end of
+        ``scan_range`` is the end of the scan, not a crossing: the range may
+        continue beyond it.
+    mode_stable_ranges : dict
+        ``{'weave', 'capsize', 'caster': [(lo, hi), ...]}``, where that
+        mode's (largest) real part is < 0, ends as for ``stable_ranges``.
+        Keeps visible what has no crossing: with a 0.3 m front crown the
+        weave is stable at every scanned speed above 0 but has no weave
+        speed (its real part is 0 at v = 0, the scan's start).
+    double_root_speed : float or None
+        First speed where the weave pair is born (two real roots merge into
+        a complex pair with increasing speed), or None.
+    double_root_value : float or None
+        The double root there [1/s], or None.
+    crossings : list
+        Every zero crossing of the weave (largest real part), capsize and
+        caster real parts, in order of speed; the direction is with respect
+        to increasing speed (negative speeds included).
+    scan_range : (lo, hi)
+        [m/s], where critical speeds were searched.
+    scan_step : float
+        The internal scan's largest step [m/s].
     """
 
     speeds: np.ndarray
@@ -543,16 +555,18 @@ def analyse(M, C1, K0, K2, g, speeds=None, *, scan_range=None):
         Where critical speeds and stable ranges are searched; must contain
         ``speeds``; default their first and last.
 
+    Returns
+    -------
+    StabilityResult
+
+    Notes
+    -----
     Labels and critical speeds come from an internal scan in steps of at
     most :data:`SCAN_STEP` (and through every requested speed), labelled by
     continuation from the same place whatever is asked for, so a coarse
     and a fine request give the same labels and speeds. A crossing needs a
     strict sign change inside the scan range; the start of the range (or
     a real part that is 0 there) is none.
-
-    Returns
-    -------
-    StabilityResult
     """
     model = _eigen.check_model(M, C1, K0, K2, g)
     v = _check_grid(DEFAULT_SPEEDS if speeds is None else speeds)
