@@ -1,5 +1,6 @@
 """`bikemodels stability`: outputs users script against, and errors that help."""
 import json
+import shlex
 import subprocess
 import sys
 
@@ -98,7 +99,7 @@ def test_stability_help_describes_every_option_and_ends_with_examples(capsys):
 
 def _run_example(line, run_bikemodels):
     """A documented command, with repository paths made absolute."""
-    argv = line.split("#")[0].split()
+    argv = shlex.split(line.split("#")[0])  # as the shell reads it: quotes too
     assert argv[0] == "bikemodels"
     argv = [str(ROOT / a) if a.startswith(("tests/", "src/")) else a for a in argv[1:]]
     return run_bikemodels(*argv)
@@ -118,7 +119,8 @@ def test_help_examples_run(run_bikemodels, tmp_path, monkeypatch):
 
 def test_readme_command_line_examples_run(run_bikemodels, tmp_path, monkeypatch):
     readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("## Command line"):readme.index("### Limits")]
+    start = readme.index("## Command line")
+    section = readme[start:readme.index("\n## ", start)]
     block = section.split("```sh")[1].split("```")[0]
     lines = [ln.strip() for ln in block.splitlines() if ln.strip().startswith("bikemodels ")]
     runnable = [ln for ln in lines if "[" not in ln.split("#")[0]]  # not the synopsis
