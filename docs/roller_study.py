@@ -1,4 +1,4 @@
-"""The crowned-roller child bike study (README "Choosing crown radii"): table and plots.
+"""The crowned-roller child bike study (docs/guide/roller.md): table and plots.
 
     PYTHONPATH=. .venv/bin/python docs/roller_study.py   # writes docs/roller_*.png, prints Markdown
 

@@ -6,8 +6,8 @@
  * It stops the run when the bike is slower than `v_stop`.
  *
  * Build: cc -O2 -shared -fPIC -o abs_controller.so abs_controller.c
- * (tests/braking/test_plant_controller.py builds and runs it; README "Closing the
- * loop in C" shows the Python side). */
+ * (tests/braking/test_plant_controller.py builds and runs it; docs/guide/control.md
+ * shows the Python side). */
 typedef struct {
     int i_x, i_pitch, i_theta_F;          /* entries of u (BrakingModel.index) */
     double R0, dt;                         /* wheel radius [m], plant step [s] */
