@@ -8,7 +8,7 @@ SOURCES := pyproject.toml setup.py $(shell find src generated -type f \
 	\( -name '*.py' -o -name '*.pyx' -o -name '*.pxi' -o -name '*.c' -o -name '*.h' \
 	-o -name '*.json' -o -name '*.tir' -o -name '*.toml' -o -name '*.yaml' -o -name '*.yml' -o -name '*.txt' -o -name '*.csv' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: setup install test test-slow demo generate bench docs clean sundials
+.PHONY: setup install test test-slow demo generate bench docs docs-check clean sundials
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -60,6 +60,10 @@ docs: install
 	$(BIN)/python -m pip install -q ".[docs]"
 	$(BIN)/python -m sphinx -b html -W --keep-going docs docs/_build/html
 	@echo "site: docs/_build/html/index.html"
+
+# Every internal link and image of the built site resolves (not part of `make test`).
+docs-check: docs
+	$(BIN)/python docs/check_site.py docs/_build/html
 
 clean:
 	rm -rf build out $(VENV) *.egg-info docs/_build
