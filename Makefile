@@ -56,8 +56,13 @@ bench: install
 
 # The documentation site, warnings as errors: the API reference imports the
 # installed package (docstrings), the CLI reference its argparse parser.
-docs: install
-	$(BIN)/python -m pip install -q ".[docs]"
+# The docs extra's pins alone: `pip install ".[docs]"` would rebuild the package.
+$(VENV)/.docs-installed: $(VENV)/.installed pyproject.toml
+	$(BIN)/python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['docs']))" > $(VENV)/docs-requirements.txt
+	$(BIN)/python -m pip install -q -r $(VENV)/docs-requirements.txt
+	touch $@
+
+docs: $(VENV)/.docs-installed
 	$(BIN)/python -m sphinx -b html -W --keep-going docs docs/_build/html
 	@echo "site: docs/_build/html/index.html"
 
