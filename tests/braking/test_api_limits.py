@@ -241,3 +241,23 @@ def test_a_step_too_long_for_its_inputs_says_so(model):
     with pytest.raises(BikemodelsError, match="a shorter dt or a larger max_substeps"):
         plant.step(limits.MAX_PLANT_STEP, p_front=MAX_PRESSURE)
     assert plant.t == 0.0 and np.array_equal(plant.native_plant.y, y)
+
+
+@pytest.mark.parametrize("pressures, name", [
+    ((math.nan, 0.0), "p_front"), ((0.0, [0.0, math.inf]), "p_rear"),
+    ((-1.0, 0.0), "p_front"), ((0.0, 1e12), "p_rear"),
+])
+def test_brake_torques_refuse_pressures_the_plant_refuses(model, pressures, name):
+    eq = model.static_equilibrium()
+    q, u = np.vstack([eq.q, eq.q]), np.vstack([eq.u, eq.u])
+    with pytest.raises(ParameterError) as err:
+        model.brake_torques(q, u, *pressures)
+    assert err.value.parameter == name
+
+
+def test_brake_torques_at_the_limits_are_finite_and_grow_with_pressure(model):
+    eq = model.static_equilibrium(speed=5.0)
+    front, rear = model.brake_torques(np.vstack([eq.q] * 3), np.vstack([eq.u] * 3),
+                                      [0.0, 50 * BAR, inputs.MAX_PRESSURE], 0.0)
+    assert np.all(np.isfinite(front)) and np.all(rear == rear[0])
+    assert front[0] < front[1] < front[2]

@@ -148,3 +148,32 @@ def test_read_only_and_strided_arrays_are_accepted(bike, state, name):
             got = _call(bike, state, name, **{key: arr})
             pairs = zip(got, want) if isinstance(want, tuple) else [(got, want)]
             assert all(np.array_equal(a, b) for a, b in pairs)
+
+
+def test_one_ode_function_from_threads_refuses_or_answers_as_alone(bike, state):
+    """An OdeFunction's Newton warm start is one integration's state: four
+    threads calling one are each refused (ConcurrentUseError) or given the
+    value a lone call gives; its counter counts the calls that ran."""
+    from bikemodels.errors import ConcurrentUseError
+
+    q, _, y = state
+    rng = np.random.default_rng(5)
+    ys = y + 1e-3 * rng.standard_normal((400, len(y)))
+    alone = np.array([bike.native.ode_function(bike.p, q_guess=q)(0.0, row) for row in ys])
+    shared = bike.native.ode_function(bike.p, q_guess=q)
+    ran = []
+
+    def job():
+        out = []
+        for k, row in enumerate(ys):
+            try:
+                out.append((k, shared(0.0, row)))
+            except ConcurrentUseError:
+                pass
+        return out
+
+    for part in _in_threads([job] * 4):
+        ran += part
+    assert shared.calls == len(ran) > 0
+    worst = max(np.max(np.abs(value - alone[k])) for k, value in ran)
+    assert worst < 1e-9  # the warm start differs, the projection converges to 1e-13

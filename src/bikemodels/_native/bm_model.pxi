@@ -750,11 +750,14 @@ cdef class OdeFunction:
     """y' = f(t, y) of the reduced ODE with parameters and inputs bound.
 
     Keeps the last dependent coordinates as the next Newton start, so each
-    call usually projects in one or two iterations.
+    call usually projects in one or two iterations. That warm start is one
+    integration's state: a call while another thread's call runs is refused
+    (ConcurrentUseError), as for a Plant.
     """
 
     cdef NativeModel model
     cdef _Work work  # its own: an OdeFunction is one integration's state
+    cdef bint busy
     cdef double[::1] p, r, q, u, lam
     cdef const double[::1] in_times, in_values
     cdef bm_inputs table
@@ -790,13 +793,21 @@ cdef class OdeFunction:
         out = np.empty(self.ny)
         cdef double[::1] ov = out
         cdef int status
-        with nogil:
-            if self.table.n_times > 0:
-                bm_inputs_at(&self.table, _MODEL.n_r, t, &self.r[0])
-            status = bm_state_derivative(self.work.w, &yv[0], _ptr(self.r), _ptr(self.p),
-                                         &self.q[0], &self.u[0], &ov[0],
-                                         NULL if _MODEL.m == 0 else &self.lam[0],
-                                         self.tol, self.maxit)
+        if self.busy:  # the GIL makes this test and the set below one step
+            raise ConcurrentUseError("right-hand side: in use by another thread's call; "
+                                     "one OdeFunction is one integration: give each thread "
+                                     "its own (NativeModel.ode_function)")
+        self.busy = True
+        try:
+            with nogil:
+                if self.table.n_times > 0:
+                    bm_inputs_at(&self.table, _MODEL.n_r, t, &self.r[0])
+                status = bm_state_derivative(self.work.w, &yv[0], _ptr(self.r), _ptr(self.p),
+                                             &self.q[0], &self.u[0], &ov[0],
+                                             NULL if _MODEL.m == 0 else &self.lam[0],
+                                             self.tol, self.maxit)
+        finally:
+            self.busy = False
         self.calls += 1
         if status < 0:
             _check(status, f"right-hand side at t = {t}")

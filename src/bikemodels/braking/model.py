@@ -20,6 +20,7 @@ from scipy.optimize import least_squares, minimize
 
 from .._native import braking_ebike as _native
 from ..errors import BikemodelsError, ParameterError
+from .inputs import MAX_PRESSURE
 from .limits import MAX_SPEED, check_input, check_inputs
 from .parameters import BrakingParameters, assemble
 from .plant import JACOBIAN_REUSE, BrakingPlant
@@ -378,6 +379,10 @@ class BrakingModel:
         q, u = np.atleast_2d(q), np.atleast_2d(u)
         r = np.zeros((q.shape[0], 3))
         r[:, 0], r[:, 1] = p_front, p_rear
+        for name, column in (("p_front", r[:, 0]), ("p_rear", r[:, 1])):
+            bad = column[~((column >= 0) & (column <= MAX_PRESSURE))]  # NaN fails both
+            if bad.size:
+                raise ParameterError(name, f"must lie in [0, {MAX_PRESSURE:g}] Pa, got {bad[0]!r}")
         out = self.native.evaluate_rows("brakes", q, u, self.p, x=np.zeros((q.shape[0], self.n_x)),
                                         r=r)
         slots = self.native.output_slots("brakes")
