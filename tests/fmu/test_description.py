@@ -1,7 +1,6 @@
 """modelDescription.xml: valid for FMPy's validation (schema, names, structure, start
 values, units), the variables of the plant with the manifest's units and
 descriptions, and start values the instance itself reports."""
-import math
 import zipfile
 
 import fmpy
@@ -9,7 +8,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from bikemodels.braking.inputs import MAX_PRESSURE
-from bikemodels.braking.manoeuvre import DESCRIPTIONS
+from bikemodels.braking.signals import DESCRIPTIONS
 from bikemodels.fmu.units import fmi_unit
 from tests.fmu.slaves import Slave
 
