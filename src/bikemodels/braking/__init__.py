@@ -18,14 +18,17 @@ __all__ = [
     "load_passive_rider", "load_rider", "load_riders", "parse_trapezoid", "pressure_input",
     "read_pressure_csv", "rider", "rider_names", "run", "solve_posture", "trapezoid",
     "RoadProfile", "bump", "read_road_csv", "road_input",
+    "Calibration", "Measurement", "calibrate", "read_measurement_csv",
 ]
 # imported on first use: the command line reads its options from
 # bikemodels.braking.cli without loading scipy, pandas or the compiled model
 # (see bikemodels._lazy)
 __getattr__, __dir__ = lazy_names(__name__, {
+    ".calibrate": ["Calibration", "calibrate"],
     ".inputs": ["PressureSeries", "parse_trapezoid", "pressure_input", "read_pressure_csv",
                 "trapezoid"],
     ".manoeuvre": ["BrakingResult", "Manoeuvre", "run"],
+    ".measurement": ["Measurement", "read_measurement_csv"],
     ".model": ["BrakingModel", "Equilibrium"],
     ".plant": ["BrakingPlant"],
     ".parameters": ["BrakingParameters", "Frame", "assemble", "load_brake", "load_frame",

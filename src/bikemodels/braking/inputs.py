@@ -211,6 +211,13 @@ def read_pressure_csv(path) -> PressureSeries:
         lambda name, unit, line: _column(name, unit, path, line),
         {"time": "time [s]", "front": "pressure [bar]"},
         "e.g. 'time [s]' or 'pressure [bar]'")
+    return series_from_columns(path, data, lines)
+
+
+def series_from_columns(path, data, lines) -> PressureSeries:
+    """The pressure series of columns read by read_unit_csv (keys "time",
+    "front", optionally "rear"; ``lines``: each row's file line), its rows
+    checked as a pressure file's are. Also the pressure of a measurement."""
     t = data["time"]
     if t.size < 2:
         raise FileFormatError(path, None, "needs at least two rows of data")

@@ -1,0 +1,111 @@
+"""A measured braking run: the brake pressure that drove it and what was recorded.
+
+A measurement CSV is read by the same reader as pressure inputs
+(files.read_unit_csv): a header naming each column with its unit, time 0 =
+the first row = the start of braking. Columns:
+
+    time [s|ms], pressure [bar|Pa|kPa|MPa|mbar|psi], rear pressure [...] (optional)
+    vehicle speed [m/s|km/h], front wheel speed [...], rear wheel speed [...],
+    pitch rate [rad/s|deg/s] (positive nose down), fork travel [m|mm]
+
+and at least one of the measured signals. Wheel speeds are circumferential
+(omega R0). IMU specific force is not yet an output of the model and is
+refused.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import FileFormatError, ParameterError
+from ..files import file_path, read_unit_csv
+from .inputs import MAX_FILE_BYTES, PRESSURE_UNITS, TIME_UNITS, PressureSeries, \
+    series_from_columns
+
+_SPEED = {"m/s": 1.0, "km/h": 1 / 3.6}
+#: The signals a measurement may hold (the model's signal columns), their
+#: header names and units (unit name -> scale to SI).
+SIGNALS = {
+    "vehicle_speed": (("vehicle speed", "speed"), _SPEED),
+    "front_wheel_speed": (("front wheel speed",), _SPEED),
+    "rear_wheel_speed": (("rear wheel speed",), _SPEED),
+    "pitch_rate": (("pitch rate",), {"rad/s": 1.0, "deg/s": math.pi / 180}),
+    "fork_deflection": (("fork travel", "fork deflection"), {"m": 1.0, "mm": 1e-3}),
+}
+_REFUSED = ("acceleration", "specific force", "accel", "imu")
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """Measured signals (SI units, model signal names) at times [s] from the
+    start of braking, and the pressure series that drove the run."""
+
+    time: np.ndarray
+    pressure: PressureSeries
+    signals: dict = field(default_factory=dict)
+    name: str = ""
+
+    def __post_init__(self):
+        t = np.asarray(self.time, dtype=float)
+        if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise ParameterError("measurement", "time must be finite and strictly increasing, "
+                                                "two samples or more")
+        if not isinstance(self.pressure, PressureSeries):
+            raise ParameterError("measurement", "pressure must be a PressureSeries")
+        if not self.signals:
+            raise ParameterError("measurement", f"no measured signal; give one or more of "
+                                                f"{', '.join(SIGNALS)}")
+        for name, values in self.signals.items():
+            if name not in SIGNALS:
+                raise ParameterError("measurement", f"unknown signal {name!r}; known: "
+                                                    f"{', '.join(SIGNALS)}")
+            v = np.asarray(values, dtype=float)
+            if v.shape != t.shape or not np.all(np.isfinite(v)):
+                raise ParameterError("measurement", f"{name} must be finite, one per time")
+
+
+def _column(name, unit, path, line):
+    key = " ".join(name.replace("_", " ").strip().lower().split())
+    unit_key = unit.strip().lower()
+    if key == "time":
+        if unit_key not in TIME_UNITS:
+            raise FileFormatError(path, line, f"unknown time unit [{unit}]; use "
+                                  f"{', '.join(TIME_UNITS)}")
+        return "time", TIME_UNITS[unit_key]
+    if key in ("pressure", "front pressure", "pressure front", "rear pressure",
+               "pressure rear"):
+        if unit_key not in PRESSURE_UNITS:
+            raise FileFormatError(path, line, f"unknown pressure unit [{unit}]; use "
+                                  f"{', '.join(PRESSURE_UNITS)}")
+        return ("rear" if "rear" in key else "front"), PRESSURE_UNITS[unit_key]
+    for signal, (names, units) in SIGNALS.items():
+        if key in names:
+            if unit_key not in units:
+                raise FileFormatError(path, line, f"unknown {names[0]} unit [{unit}]; use "
+                                      f"{', '.join(units)}")
+            return signal, units[unit_key]
+    if any(word in key for word in _REFUSED):
+        raise FileFormatError(path, line, f"column {name.strip()!r}: IMU specific force is not "
+                              "yet an output of the braking model; leave it out")
+    raise FileFormatError(path, line, f"unknown column {name.strip()!r}; expected 'time [s]', "
+                          "'pressure [bar]', optionally 'rear pressure [bar]', and any of "
+                          + ", ".join(f"'{names[0]} [{next(iter(SIGNALS[s][1]))}]'"
+                                      for s, (names, _) in SIGNALS.items()))
+
+
+def read_measurement_csv(path) -> Measurement:
+    """A measurement from a CSV file (see the module docstring)."""
+    path = file_path(path)
+    data, lines = read_unit_csv(
+        path, MAX_FILE_BYTES, "inputs.MAX_FILE_BYTES",
+        lambda name, unit, line: _column(name, unit, path, line),
+        {"time": "time [s]", "front": "pressure [bar]"},
+        "e.g. 'time [s]', 'pressure [bar]' or 'vehicle speed [km/h]'")
+    signals = {key: values for key, values in data.items() if key in SIGNALS}
+    if not signals:
+        raise FileFormatError(path, None, "no measured signal; give one or more of "
+                              + ", ".join(f"'{SIGNALS[s][0][0]}'" for s in SIGNALS))
+    series = series_from_columns(path, data, lines)
+    return Measurement(series.time, series, signals, path.name)
