@@ -42,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .tyre import cli as tyre_cli
     from .whipple import cli_optimize, cli_sweep
     from .braking import cli as braking_cli
+    from .braking import cli_calibrate
     from .fmu import cli as fmu_cli
 
     parser = _Parser(prog="bikemodels", description=DESCRIPTION, epilog=EPILOG,
@@ -54,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     cli_optimize.add_parser(sub)
     cli_sweep.add_parser(sub)
     braking_cli.add_parser(sub)
+    cli_calibrate.add_parser(sub)
     fmu_cli.add_parser(sub)
     # help is plain text: reST literals (``x``) read as 'x'
     for action in sub._choices_actions:

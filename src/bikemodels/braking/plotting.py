@@ -45,3 +45,46 @@ def plot_manoeuvre(result, path, title=None):
     if title:
         axes[0].set_title(title, fontsize=10)
     return save_figure(fig, path)
+
+
+# (scale, label) of each measured signal in the calibration figure
+CALIBRATION_PANELS = {
+    "vehicle_speed": (3.6, "vehicle speed [km/h]"),
+    "front_wheel_speed": (3.6, "front wheel speed [km/h]"),
+    "rear_wheel_speed": (3.6, "rear wheel speed [km/h]"),
+    "pitch_rate": (57.29577951308232, "pitch rate [deg/s]"),
+    "fork_deflection": (1000.0, "fork travel [mm]"),
+}
+
+
+def plot_calibration(calibration, path, title=None):
+    """Write the measured-against-fitted figure of a Calibration: the
+    pressure that drove both, then each measured signal with the model's."""
+    path = check_figure_path(path)
+    from matplotlib.figure import Figure
+
+    m = calibration.measurement
+    names = list(m.signals)
+    fig = Figure(figsize=(7.5, 2.0 + 1.6 * len(names)), constrained_layout=True)
+    axes = fig.subplots(len(names) + 1, 1, sharex=True, squeeze=False)[:, 0]
+    axes[0].plot(m.pressure.time, m.pressure.front * 1e-5, lw=1.2, color="black",
+                 label="front")
+    if m.pressure.rear is not None:
+        axes[0].plot(m.pressure.time, m.pressure.rear * 1e-5, lw=1.0, color="grey",
+                     label="rear")
+    axes[0].set_ylabel("measured pressure [bar]", fontsize=8)
+    for ax, name in zip(axes[1:], names):
+        scale, label = CALIBRATION_PANELS[name]
+        ax.plot(m.time, m.signals[name] * scale, ".", ms=2, color="tab:grey", label="measured")
+        ax.plot(m.time, calibration.fitted[name] * scale, lw=1.3, color="tab:blue",
+                label="fitted")
+        ax.set_ylabel(label, fontsize=8)
+        ax.annotate(f"RMS {calibration.residual_rms[name] * scale:.3g}", (0.99, 0.05),
+                    xycoords="axes fraction", ha="right", fontsize=7)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[-1].set_xlabel("time from the start of braking [s]")
+    if title:
+        axes[0].set_title(title, fontsize=10)
+    return save_figure(fig, path)
