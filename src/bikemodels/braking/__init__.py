@@ -20,11 +20,13 @@ __all__ = [
     "RoadProfile", "bump", "read_road_csv", "road_input",
     "Calibration", "Measurement", "calibrate", "read_measurement_csv",
 ]
+# (the calibration's module is .calibration: a submodule named calibrate would,
+# once imported, hide the function calibrate behind it)
 # imported on first use: the command line reads its options from
 # bikemodels.braking.cli without loading scipy, pandas or the compiled model
 # (see bikemodels._lazy)
 __getattr__, __dir__ = lazy_names(__name__, {
-    ".calibrate": ["Calibration", "calibrate"],
+    ".calibration": ["Calibration", "calibrate"],
     ".inputs": ["PressureSeries", "parse_trapezoid", "pressure_input", "read_pressure_csv",
                 "trapezoid"],
     ".manoeuvre": ["BrakingResult", "Manoeuvre", "run"],

@@ -88,7 +88,7 @@ def _range(text):
 
 def run_cli(args) -> int:
     from ..figures import check_figure_path
-    from .calibrate import calibrate
+    from .calibration import calibrate
     from .limits import MAX_SPEED
     from .measurement import read_measurement_csv
     from .parameters import assemble, load_frame

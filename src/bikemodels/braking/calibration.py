@@ -135,7 +135,7 @@ def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=N
         try:
             sol = least_squares(lambda z: problem.residuals(z * scale), start / scale,
                                 bounds=(lo / scale, hi / scale), method="trf",
-                                diff_step=DIFF_STEP, xtol=1e-10, ftol=1e-10, gtol=1e-10)
+                                diff_step=DIFF_STEP, xtol=1e-10, ftol=1e-8, gtol=1e-8)
         except BikemodelsError as exc:  # the model failed at a start far off
             if starts == 1:
                 raise
