@@ -2,7 +2,7 @@
 
 The measurement is a run of the model itself at known parameters (mu_pad
 0.40, c_fork 3000 N s/m against the shipped 0.45 and 4000 the fit starts
-from), 0.5 s of braking sampled at 500 Hz, with seeded white noise or none;
+from), 0.3 s of braking sampled at 500 Hz, with seeded white noise or none;
 short runs keep the fits to seconds.
 """
 import numpy as np
@@ -27,11 +27,11 @@ def shipped():
 @pytest.fixture(scope="module")
 def truth(shipped):
     """(pressure series, noise-free signals at its times) of the known parameters."""
-    t = np.arange(251) * 0.002
+    t = np.arange(151) * 0.002
     series = braking.PressureSeries(t, np.minimum(t * 400e5, 60e5))  # 400 bar/s to 60 bar
     model = braking.BrakingModel(shipped.with_values(**TRUE))
-    result = braking.run(model, braking.Manoeuvre(SPEED, series, sample_rate=500.0, rtol=1e-8,
-                                                  atol=1e-10, stop_at_nose_over=False))
+    result = braking.run(model, braking.Manoeuvre(SPEED, series, sample_rate=500.0, rtol=1e-7,
+                                                  atol=1e-9, stop_at_nose_over=False))
     at = result.signals["time"].to_numpy()
     return series, {name: np.interp(t, at, result.signals[name].to_numpy()) for name in NOISE}
 

@@ -99,7 +99,7 @@ class Calibration:
 
 
 def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=None,
-              speed=None, starts=1, seed=0, rtol=1e-8) -> Calibration:
+              speed=None, starts=1, seed=0, rtol=1e-7) -> Calibration:
     """Fit the model's ``parameters`` (names of its parameter vector, e.g.
     ``["mu_pad", "c_fork"]``) to ``measurement`` (a Measurement or a CSV path).
 
