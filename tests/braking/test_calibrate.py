@@ -127,3 +127,14 @@ def test_bad_measurement_csv(tmp_path, text, message):
 def test_bad_calibration_request(tmp_path, shipped, names, kwargs, message):
     with pytest.raises(ParameterError, match=message):
         braking.calibrate(shipped, _csv(tmp_path, GOOD), names, **kwargs)
+
+
+def test_parameters_entering_only_as_a_product_are_flagged_as_correlated(shipped, truth):
+    # the brake torque is 2 mu_pad p A_piston r (...): only the product is seen
+    series, signals = truth
+    at_truth = shipped.with_values(**TRUE)
+    with pytest.warns(CalibrationWarning, match="correlated above 0.95"):
+        cal = braking.calibrate(at_truth, Measurement(series.time, series, signals),
+                                ["mu_pad", "A_piston"], speed=SPEED)
+    assert set(cal.unidentifiable) == {"mu_pad", "A_piston"}
+    assert abs(cal.correlation[0, 1]) > 0.95
