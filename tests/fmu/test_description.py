@@ -9,7 +9,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from bikemodels.braking.inputs import MAX_PRESSURE
-from bikemodels.braking.manoeuvre import DESCRIPTIONS
+from bikemodels.braking.signals import DESCRIPTIONS
 from bikemodels.fmu.units import fmi_unit
 from tests.fmu.slaves import Slave
 

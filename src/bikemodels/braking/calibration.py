@@ -130,7 +130,7 @@ def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=N
     problem = _Problem(base, road, measurement, names, speed, noise, rtol)
     scale = np.where(x0 != 0, np.abs(x0), hi - lo)
     best, tried = None, []
-    for start in _starts(x0, lo, hi, starts, seed, fixed=speed is None):
+    for start in _starts(x0, lo, hi, starts, seed, keep_last=speed is None):
         entry = {"start": dict(zip(names, map(float, start)))}
         try:
             sol = least_squares(lambda z: problem.residuals(z * scale), start / scale,
@@ -251,16 +251,16 @@ def _sigma(measurement, sigma):
     return out
 
 
-def _starts(x0, lo, hi, count, seed, fixed):
-    """The given start, then ``count - 1`` drawn in the bounds (the start
-    speed, last when ``fixed``, stays the measured one)."""
+def _starts(x0, lo, hi, count, seed, keep_last):
+    """The given start, then ``count - 1`` drawn in the bounds; ``keep_last``:
+    the last entry (the fitted start speed) stays the measured one."""
     yield x0
     rng = np.random.default_rng(seed)
     wide = (lo > 0) & (hi / np.where(lo > 0, lo, 1.0) >= 100)
     for _ in range(count - 1):
         u = rng.uniform(size=x0.size)
         x = np.where(wide, lo * (hi / np.where(lo > 0, lo, 1.0)) ** u, lo + (hi - lo) * u)
-        if fixed:
+        if keep_last:
             x[-1] = x0[-1]
         yield x
 
