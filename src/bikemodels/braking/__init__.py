@@ -17,7 +17,7 @@ __all__ = [
     "Manoeuvre", "PressureSeries", "Rider", "UNITS", "assemble", "load_brake", "load_frame",
     "load_passive_rider", "load_rider", "load_riders", "parse_trapezoid", "pressure_input",
     "read_pressure_csv", "rider", "rider_names", "run", "solve_posture", "trapezoid",
-    "RoadProfile", "bump", "read_road_csv", "road_input",
+    "RoadProfile", "bump", "read_road_csv", "road_input", "SensorSpec", "sensor_readings",
 ]
 # imported on first use: the command line reads its options from
 # bikemodels.braking.cli without loading scipy, pandas or the compiled model
@@ -32,5 +32,6 @@ __getattr__, __dir__ = lazy_names(__name__, {
                     "load_passive_rider", "solve_posture"],
     ".riders": ["Rider", "load_rider", "load_riders", "rider", "rider_names"],
     ".road": ["RoadProfile", "bump", "read_road_csv", "road_input"],
+    ".sensors": ["SensorSpec", "sensor_readings"],
     ".signals": ["DESCRIPTIONS", "UNITS"],
 })

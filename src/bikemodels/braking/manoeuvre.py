@@ -33,6 +33,7 @@ from ..errors import BikemodelsError, ParameterError
 from .inputs import PressureSeries
 from .limits import MAX_DRIVE_TORQUE, MAX_SPEED
 from .model import BrakingModel, Equilibrium
+from .sensors import SensorSpec
 from .signals import UNITS, event_report, input_function, signal_columns, summary
 from .tolerances import absolute_tolerances
 
@@ -68,6 +69,7 @@ class Manoeuvre:
     rtol: float = 1e-6
     atol: float = 1e-8
     stop_at_nose_over: bool = True
+    sensors: SensorSpec = field(default_factory=SensorSpec)  # the instruments' readings
 
     def __post_init__(self):
         _check_number("speed", self.speed, 0, MAX_SPEED, "m/s", low_open=True)
@@ -84,6 +86,9 @@ class Manoeuvre:
         for key in ("accelerate", "stop_at_nose_over"):
             if not isinstance(getattr(self, key), bool):
                 raise ParameterError(key, f"must be True or False, got {getattr(self, key)!r}")
+        if not isinstance(self.sensors, SensorSpec):
+            raise ParameterError("sensors", f"must be a SensorSpec, got "
+                                            f"{type(self.sensors).__name__}")
         _check_number("rtol", self.rtol, 0, 1e-1, "", low_open=True)
         _check_number("atol", self.atol, 0, 1e-1, "", low_open=True)
         rows = (max(self.free_roll, 1e-3) + self.pressure.duration + self.after) \
@@ -253,7 +258,7 @@ def run(model: BrakingModel, manoeuvre: Manoeuvre, method="native") -> BrakingRe
     stats["simulated_time"] = float(trajectory.times[-1] - plan.t_roll)
     stats["ended_by"] = trajectory.ended
     columns = signal_columns(model, trajectory.times, trajectory.states, plan.inputs,
-                             trajectory.q_guess)
+                             trajectory.q_guess, m.sensors)
     events = event_report(model, trajectory.found, columns, plan.inputs, q0)
     signals = pd.DataFrame(columns)
     signals.attrs["units"] = dict(UNITS)

@@ -431,9 +431,11 @@ class BrakingModel:
         return info["y_stop"], info["q_stop"], info["t_stop"]
 
     def plant(self, speed, substeps=1, rtol=1e-3, atol=1e-6, max_substeps=None,
-              jacobian_reuse=JACOBIAN_REUSE) -> BrakingPlant:
+              jacobian_reuse=JACOBIAN_REUSE, sensors=None) -> BrakingPlant:
         """A fixed-step plant started rolling steadily at ``speed`` [m/s] (``steady_rolling``
-        from the static equilibrium); the step control as in :class:`BrakingPlant`."""
+        from the static equilibrium); the step control as in :class:`BrakingPlant`;
+        ``sensors``: the instruments' SensorSpec (braking.sensors)."""
         _check_start_speed(speed)
         y, q = self.rolling_start(speed)
-        return BrakingPlant(self, y, q, substeps, rtol, atol, max_substeps, jacobian_reuse)
+        return BrakingPlant(self, y, q, substeps, rtol, atol, max_substeps, jacobian_reuse,
+                            sensors)

@@ -15,7 +15,8 @@ from .._native import braking_ebike as _native
 from ..errors import BikemodelsError, ConcurrentUseError, ParameterError
 from .inputs import MAX_PRESSURE
 from .limits import MAX_DRIVE_TORQUE, MAX_PLANT_STEP, MIN_PLANT_STEP, check_input, check_inputs
-from .signals import body_signals
+from .sensors import Instruments, SensorSpec, instrument_rows
+from .signals import body_signals, frame_accelerations
 from .tolerances import absolute_tolerances
 
 # Calls of the fixed-step plant one difference Jacobian may serve.
@@ -46,10 +47,18 @@ class BrakingPlant:
     inputs.MAX_PRESSURE, |T_drive| up to MAX_DRIVE_TORQUE, dt from
     MIN_PLANT_STEP to MAX_PLANT_STEP). One plant is one simulation: a call
     while another thread's call runs is refused (ConcurrentUseError, see
-    the native Plant), the state and clock staying those of that call."""
+    the native Plant), the state and clock staying those of that call.
+
+    The outputs end with the instruments' readings (braking.sensors;
+    ``sensors``: a SensorSpec, default SensorSpec()), each row read as the
+    instruments read it before the controller acts: the IMU's acceleration
+    and the pressure sensors see the inputs held over the step that ended at
+    the row (at the start: zero). The instruments remember the rows they
+    have read (pulse times, held samples, noise), so a loop of steps reads
+    what ``run`` reads."""
 
     def __init__(self, model, y0, q0, substeps=1, rtol=1e-3, atol=1e-6,
-                 max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
+                 max_substeps=None, jacobian_reuse=JACOBIAN_REUSE, sensors=None):
         for name, value in (("substeps", substeps), ("max_substeps", max_substeps),
                             ("jacobian_reuse", jacobian_reuse)):
             if value is None and name == "max_substeps":  # the default: 16 x substeps
@@ -69,6 +78,8 @@ class BrakingPlant:
                                               jacobian_reuse=jacobian_reuse)
         except (TypeError, ValueError) as exc:
             raise BikemodelsError(f"plant: {exc}") from None
+        self._instruments = Instruments(model, sensors if sensors is not None else SensorSpec())
+        self._readings = self._read_current()
 
     @property
     def t(self):
@@ -87,6 +98,7 @@ class BrakingPlant:
                     f"plant step: {exc} (a step of {dt:g} s in at most "
                     f"{self.native_plant.max_substeps} substeps: a shorter dt or a larger "
                     f"max_substeps may pass; the plant keeps the state before it)") from None
+            self._readings = self._read_current()
             return self._outputs()
 
     @contextmanager
@@ -123,6 +135,7 @@ class BrakingPlant:
     def _run(self, pd, dt, steps, controller, user):
         m = self.model
         q_start = self.native_plant.q  # the first row's: a close warm start for the chain
+        r_start = self.native_plant.r  # held up to the first row
         try:
             times, Y, R = self.native_plant.run(
                 dt, steps, controller, user, r_min=[0.0, 0.0, -MAX_DRIVE_TORQUE],
@@ -134,7 +147,14 @@ class BrakingPlant:
         inputs = np.vstack([R, np.full((1, R.shape[1]), np.nan)])
         held = np.vstack([R, self.native_plant.r[None, :]])  # the last row: the inputs now
         _, q, u, _ = m.native.state_derivative(Y, m.p, held, q_start, chain=True)
-        table = self._output_rows(times, q, u, Y[:, Y.shape[1] - m.n_x:])
+        x = Y[:, Y.shape[1] - m.n_x:]
+        table = self._output_rows(times, q, u, x)
+        # the instruments have read the first row (the state before the run)
+        ended = np.vstack([r_start[None, :], R])  # held over the step ending at each row
+        later = self._read_instruments(times[1:], q[1:], u[1:], x[1:], ended[1:])
+        table.update({key: np.concatenate([[first], later[key]]) if later else np.array([first])
+                      for key, first in self._readings.items()})
+        self._readings = {key: float(table[key][-1]) for key in self._readings}
         table.update(p_front=inputs[:, 0], p_rear=inputs[:, 1], T_drive=inputs[:, 2])
         return pd.DataFrame(table)
 
@@ -147,7 +167,27 @@ class BrakingPlant:
         y = pl.y
         rows = self._output_rows(np.array([pl.t]), pl.q[None, :], pl.u[None, :],
                                  y[None, len(y) - self.model.n_x:])
-        return {key: float(value[0]) for key, value in rows.items()}
+        return {**{key: float(value[0]) for key, value in rows.items()}, **self._readings}
+
+    def _read_current(self) -> dict:
+        """The instruments' reading of the plant's state now (floats)."""
+        pl = self.native_plant
+        y = pl.y
+        rows = self._read_instruments(np.array([pl.t]), pl.q[None, :], pl.u[None, :],
+                                      y[None, len(y) - self.model.n_x:], pl.r[None, :])
+        return {key: float(col[0]) for key, col in rows.items()}
+
+    def _read_instruments(self, times, q, u, x, r) -> dict:
+        """The instruments' next readings at rows of full q, u, x and the
+        inputs r held over the step ending at each row ({} for no rows)."""
+        if len(times) == 0:
+            return {}
+        m = self.model
+        x, r = np.ascontiguousarray(x), np.ascontiguousarray(r)
+        udot, _ = m.native.accelerations(q, u, m.p, r, x)
+        sensor = m.native.evaluate_rows("sensor", q, u, m.p, x=x, r=r)
+        acc_x, acc_z = frame_accelerations(m, sensor, np.atleast_2d(udot))
+        return self._instruments.read(instrument_rows(m, times, q, u, acc_x, acc_z, r[:, :2]))
 
     def _output_rows(self, times, q, u, x) -> dict:
         """The plant's outputs at rows of full q, u and first-order states x."""

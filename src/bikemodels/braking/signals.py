@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from . import sensors as _sensors
+
 UNITS = {
     "time": "s", "vehicle_speed": "m/s", "front_wheel_speed": "m/s",
     "rear_wheel_speed": "m/s", "front_brake_slip": "-", "pitch": "rad", "pitch_rate": "rad/s",
@@ -18,7 +20,7 @@ UNITS = {
     "rear_load": "N", "front_fx": "N", "rear_fx": "N", "front_pressure": "Pa",
     "rear_pressure": "Pa", "front_brake_torque": "N m", "rear_brake_torque": "N m",
     "com_behind_front_contact": "m", "com_height": "m", "closure_residual": "m", "energy": "J",
-    "distance": "m",
+    "distance": "m", **_sensors.UNITS,
 }
 DESCRIPTIONS = {
     "time": "time from the start of braking (negative: free rolling)",
@@ -47,7 +49,7 @@ DESCRIPTIONS = {
     "com_height": "combined centre of mass above the road",
     "closure_residual": "largest loop-closure residual",
     "energy": "kinetic + potential energy (gravity and springs)",
-    "distance": "distance travelled since the start of braking",
+    "distance": "distance travelled since the start of braking", **_sensors.DESCRIPTIONS,
 }
 
 
@@ -103,11 +105,24 @@ def full_states(model, Y, R, q_guess):
     return q, u, x, udot
 
 
-def signal_columns(model, times, Y, inputs, q_guess) -> dict:
+def frame_accelerations(model, sensor, udot):
+    """The DAS box's kinematic acceleration along frame x and z at rows of
+    the generated ``sensor`` output (rows . u' + bias) and of u'."""
+    S = model.native.output_slots("sensor")
+    names = model.coordinate_names
+    # one entry per speed in order (row_<axis>_<coordinate>): a slice, so
+    # that einsum sums as it always did, to the last bit
+    return tuple(np.einsum("ij,ij->i", sensor[:, S[f"row_{axis}_{names[0]}"]:
+                                              S[f"row_{axis}_{names[-1]}"] + 1], udot)
+                 + sensor[:, S[f"bias_{axis}"]] for axis in "xz")
+
+
+def signal_columns(model, times, Y, inputs, q_guess, sensors=None) -> dict:
     """The output signals at the times: column name -> array (SI units, UNITS).
 
     ``inputs``: an ``input_function``; ``q_guess``: one warm start, or one
-    per row (see full_states)."""
+    per row (see full_states); ``sensors``: the instruments' SensorSpec
+    (default: SensorSpec())."""
     nat, p = model.native, model.p
     r = inputs.rows(times)
     q, u, x, udot = full_states(model, Y, r, q_guess)
@@ -128,11 +143,7 @@ def signal_columns(model, times, Y, inputs, q_guess) -> dict:
     closures = [H[name] for name in nat.manifest["constraints"]["holonomic"]]
     closure = np.max(np.abs(nat.evaluate_rows("holonomic", q, u, p, x=x, r=r)[:, closures]),
                      axis=1)
-    # the x row, one entry per speed in order (row_x_<coordinate>): a slice,
-    # so that einsum sums as it always did, to the last bit
-    row_x = slice(S[f"row_x_{model.coordinate_names[0]}"],
-                  S[f"row_x_{model.coordinate_names[-1]}"] + 1)
-    acc_x = np.einsum("ij,ij->i", sensor[:, row_x], udot) + sensor[:, S["bias_x"]]
+    acc_x, acc_z = frame_accelerations(model, sensor, udot)
     i = model.index
     R0 = model.parameters.values["R0"]
     e = model.parameters.values["e_contact"]
@@ -145,6 +156,9 @@ def signal_columns(model, times, Y, inputs, q_guess) -> dict:
     t_front, t_rear = model.brake_torques(q, u, r[:, 0], r[:, 1])
     x_brake = np.interp(0.0, times, q[:, i("x")]) if times[0] <= 0 else q[0, i("x")]
     body = body_signals(model, q, u, tyres, T)
+    readings = _sensors.sensor_readings(
+        model, sensors if sensors is not None else _sensors.SensorSpec(),
+        _sensors.instrument_rows(model, times, q, u, acc_x, acc_z, r[:, :2]))
     return {
         "time": times,
         "vehicle_speed": body["vehicle_speed"],
@@ -167,6 +181,7 @@ def signal_columns(model, times, Y, inputs, q_guess) -> dict:
         "closure_residual": closure,
         "energy": energy,
         "distance": q[:, i("x")] - x_brake,
+        **readings,
     }
 
 
