@@ -3,7 +3,7 @@
     bikemodels brake --speed KMH --pressure FILE|trapezoid:RATE,LEVEL,HOLD[,RELEASE]
                      --grip good|normal|bad|worst [--rider NAME|FILE] [--frame FILE]
                      [--tyre-front FILE.tir --tyre-rear FILE.tir]
-                     [--road FILE|bump:HEIGHT,LENGTH,POSITION]
+                     [--road FILE|bump:HEIGHT,LENGTH,POSITION] [--sensors FILE]
                      [--format table|csv|json] [--plot FILE]
 
 The bike (default the paper's test bike, frame 61 cm, scaled to the rider's
@@ -18,6 +18,12 @@ starting POSITION ahead of the rear hub's start, all in m; flat road without).
 --tyre-front, --tyre-rear: MF-Tyre property files (default the shipped
 47-622 tyre; the compiled model carries one tyre for both wheels, so give
 the same file for both); the radius and vertical stiffness stay the frame's.
+--sensors: the instruments' settings, a TOML file with a [sensors] table of
+bikemodels.braking.SensorSpec's fields (pulse-wheel teeth, speed time-out,
+pressure range and resolution, sample-and-hold rate, noise and seed; see
+bikemodels.braking.sensors); without it the defaults, no hold, no noise.
+The csv and json signals end with the readings (imu_fx, imu_fz,
+imu_pitch_rate, *_wheel_pulses, *_pulse_speed, *_pressure_sensor).
 
 --format table (default): events and summary; csv: the signals (SI units,
 header ``name [unit]``); json: {"events", "summary", "signals"}. --plot
@@ -58,6 +64,9 @@ def add_parser(subparsers):
                         help="rear tyre, MF-Tyre property file (default: the shipped 47-622)")
     parser.add_argument("--road", metavar="FILE|bump:HEIGHT,LENGTH,POSITION",
                         help="road height profile [m] (default: flat)")
+    parser.add_argument("--sensors", metavar="FILE",
+                        help="instrument settings, TOML [sensors] table (default: "
+                             "SensorSpec's defaults, no sample-and-hold, no noise)")
     parser.add_argument("--format", choices=("table", "csv", "json"), default="table")
     parser.add_argument("--plot", metavar="FILE", help="figure of the run (.png, .pdf, .svg)")
     parser.set_defaults(func=run_cli)
@@ -80,6 +89,7 @@ def run_cli(args) -> int:
     from .model import BrakingModel
     from .parameters import assemble, load_frame
     from .road import road_input
+    from .sensors import SensorSpec, load_sensor_spec
 
     from .limits import MAX_SPEED
 
@@ -93,12 +103,13 @@ def run_cli(args) -> int:
             raise ParameterError("--plot", str(exc)) from None
     series = pressure_input(args.pressure)
     road = road_input(args.road) if args.road else None
+    sensors = load_sensor_spec(args.sensors) if args.sensors else SensorSpec()
     rider = _rider(args.rider)
     frame = load_frame(args.frame) if args.frame else None
     params = assemble(rider, frame=frame, grip=args.grip, fit_frame_size=frame is None,
                       tyre_front=args.tyre_front, tyre_rear=args.tyre_rear)
     model = BrakingModel(params, road=road)
-    result = run(model, Manoeuvre(args.speed / 3.6, series))
+    result = run(model, Manoeuvre(args.speed / 3.6, series, sensors=sensors))
     if args.format == "json":
         text = json.dumps(result.to_dict()) + "\n"
     elif args.format == "csv":

@@ -50,7 +50,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import FileFormatError, ParameterError
+from ..files import file_path, read_toml
 
 #: Teeth per revolution: 36 (10 degrees a tooth), the order of an ABS pulse
 #: ring on a small wheel or of the holes of a bicycle brake rotor read as a
@@ -149,6 +150,19 @@ class SensorSpec:
     @property
     def noisy(self):
         return self.accel_noise > 0 or self.gyro_noise > 0 or self.pressure_noise > 0
+
+
+def load_sensor_spec(path) -> SensorSpec:
+    """A SensorSpec from the ``[sensors]`` table of a TOML file (keys: the
+    SensorSpec fields; ``pressure_range = [low, high]``; the rest default)."""
+    path = file_path(path)
+    data = read_toml(path)
+    if not isinstance(data.get("sensors"), dict):
+        raise FileFormatError(path, None, "expected a [sensors] table")
+    try:
+        return SensorSpec.from_dict(data["sensors"])
+    except ParameterError as exc:
+        raise FileFormatError(path, None, str(exc)) from None
 
 
 def _positive(name, value, high=math.inf, zero=False):
