@@ -213,6 +213,17 @@ def test_noise_and_hold_are_off_by_default_and_leave_the_other_columns_alone(run
     assert np.array_equal(plain.imu_pitch_rate, plain.pitch_rate)
 
 
+def test_a_coarse_timer_quantises_the_pulse_speed(runs):
+    # a 1 kHz capture timer: every reading is one tooth over a whole number of ticks
+    tick = 1e-3
+    s = runs(SensorSpec(timer_resolution=tick))
+    R0 = _model().parameters.values["R0"]
+    reading = s.front_pulse_speed[s.front_pulse_speed > 0]
+    ticks = 2 * math.pi / sensors_module.DEFAULT_TEETH * R0 / (reading * tick)
+    assert np.allclose(ticks, np.round(ticks), rtol=0, atol=1e-6)
+    assert len(np.unique(np.round(ticks))) > 5
+
+
 def test_noise_is_reproducible_by_seed_and_of_the_stated_size(runs):
     plain = runs()
     a = runs(SensorSpec(accel_noise=0.5, gyro_noise=0.01, pressure_noise=0.5 * BAR, seed=3))
