@@ -12,8 +12,10 @@ import math
 import numpy as np
 
 from ..braking.inputs import MAX_PRESSURE
-from ..braking.manoeuvre import DESCRIPTIONS, UNITS
-from ..braking.model import JACOBIAN_REUSE, SPEED_TIME, BrakingModel
+from ..braking.model import BrakingModel
+from ..braking.plant import JACOBIAN_REUSE
+from ..braking.signals import DESCRIPTIONS, UNITS
+from ..braking.tolerances import SPEED_TIME
 from . import export, structural
 from .plant import Output, PlantExport
 
