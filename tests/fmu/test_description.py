@@ -9,7 +9,8 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from bikemodels.braking.inputs import MAX_PRESSURE
-from bikemodels.braking.manoeuvre import DESCRIPTIONS
+from bikemodels.braking.sensors import UNITS as SENSOR_READINGS
+from bikemodels.braking.signals import DESCRIPTIONS
 from bikemodels.fmu.units import fmi_unit
 from tests.fmu.slaves import Slave
 
@@ -59,7 +60,10 @@ def test_braking_variables(models, exported, version):
     assert (v["T_drive"].unit, v["T_drive"].min, v["T_drive"].max) == ("N.m", None, None)
     assert v["p_front"].description == "front brake line pressure"
     outputs = [n for n, x in v.items() if x.causality == "output"]
-    assert outputs == [n for n in model.plant(5.0).outputs() if n != "time"]
+    # every plant output but the instruments' readings (braking.sensors: not
+    # yet in the FMU's C, issue 17 item 1)
+    assert outputs == [n for n in model.plant(5.0).outputs()
+                       if n != "time" and n not in SENSOR_READINGS]
     assert all(v[n].description == DESCRIPTIONS[n] for n in outputs)
     assert (v["front_load"].unit, v["pitch_rate"].unit) == ("N", "rad/s")
     for item in man["parameters"]:

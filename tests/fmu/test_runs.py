@@ -5,6 +5,7 @@ step and at steps of changing length."""
 import numpy as np
 import pytest
 
+from bikemodels.braking.sensors import UNITS as SENSOR_READINGS
 from tests.fmu.conftest import BAR, DT, SPEED, WHIPPLE
 from tests.fmu.slaves import Slave
 
@@ -22,6 +23,13 @@ def assert_same(fmu_rows, plant_rows, names):
         assert np.allclose(a, b, rtol=1e-12, atol=1e-12), (name, np.abs(a - b).max())
 
 
+def plant_outputs(row):
+    """The plant's outputs the FMU gives: all but the time and the
+    instruments' readings (braking.sensors: not yet in the FMU's C, issue 17
+    item 1)."""
+    return [n for n in row if n != "time" and n not in SENSOR_READINGS]
+
+
 def braking_run(models, exported, key, version, steps):
     _, folder = exported(key, version)
     fmu = Slave(folder).initialize()
@@ -36,8 +44,8 @@ def braking_run(models, exported, key, version, steps):
 @pytest.mark.parametrize("version", [3, 2])
 def test_lockup_run_equals_the_plant(models, exported, version):
     fmu_rows, plant_rows = braking_run(models, exported, "lockup", version, 500)
-    names = [n for n in plant_rows[0] if n != "time"]
-    assert set(fmu_rows[0]) == set(names)  # every output of BrakingPlant.outputs()
+    names = plant_outputs(plant_rows[0])
+    assert set(fmu_rows[0]) == set(names)  # every output of BrakingPlant.outputs() but those
     assert_same(fmu_rows, plant_rows, names)
     # the front wheel locked, the bike still rolling
     assert plant_rows[-1]["front_wheel_speed"] < 0.01 < 4.0 < plant_rows[-1]["vehicle_speed"]
@@ -46,7 +54,7 @@ def test_lockup_run_equals_the_plant(models, exported, version):
 @pytest.mark.parametrize("version", [3, 2])
 def test_nose_over_run_equals_the_plant(models, exported, version):
     fmu_rows, plant_rows = braking_run(models, exported, "nose_over", version, 400)
-    assert_same(fmu_rows, plant_rows, [n for n in plant_rows[0] if n != "time"])
+    assert_same(fmu_rows, plant_rows, plant_outputs(plant_rows[0]))
     assert max(row["rear_lift_height"] for row in plant_rows) > 0.05  # the rear is up
 
 
