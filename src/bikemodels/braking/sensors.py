@@ -210,63 +210,67 @@ def sensor_readings(model, spec: SensorSpec, rows: InstrumentRows) -> dict:
 
 
 class _PulseWheel:
-    """One wheel-speed sensor: the pulse times so far (the last two kept
-    between blocks) and the tooth the wheel was on at the last row."""
+    """One wheel-speed sensor: the pulse times so far with the speed each
+    pulse gave (the last two kept between blocks), the tooth the wheel was
+    on at the last row and the pulses counted."""
 
     def __init__(self, arc, tick):
         self.arc, self.tick = arc, tick
         self.pulses = np.empty(0)  # capture times, increasing
+        self.speeds = np.empty(0)  # the derived speed from each pulse on (rad/s; 0: no interval)
         self.count = 0
-        self.last = None  # (time, angle) of the last row
+        self.last = None  # (time, angle, tooth) of the last row
 
     def start(self, t0, angle0, rate0):
         """Before the first row: the wheel turning steadily at rate0."""
-        self.last = (t0, angle0)
+        self.last = (t0, angle0, math.floor(angle0 / self.arc))
         if rate0 == 0:
             return
-        tooth = math.floor(angle0 / self.arc) + (0 if rate0 > 0 else 1)
+        tooth = self.last[2] + (0 if rate0 > 0 else 1)
         since = (angle0 - tooth * self.arc) / rate0  # >= 0: time since that tooth passed
-        self.pulses = self._captured(t0 - since - np.array([self.arc / abs(rate0), 0.0]))
+        self._add(t0 - since - np.array([self.arc / abs(rate0), 0.0]))
 
-    def _captured(self, times):
-        return np.floor(times / self.tick) * self.tick
+    def _add(self, times):
+        """Pulses at these times (increasing), captured by the timer."""
+        captured = np.floor(times / self.tick) * self.tick
+        pulses = np.concatenate([self.pulses, captured])
+        ticks = np.maximum(np.round(np.diff(pulses) / self.tick), 1.0)  # a pulse a tick
+        speeds = np.concatenate([[0.0], self.arc / (ticks * self.tick)])  # the first: none
+        self.speeds = np.concatenate([self.speeds, speeds[len(self.speeds):]])
+        self.pulses = pulses
 
     def advance(self, times, angles):
         """The pulses between the last row and the rows; pulses counted at the rows."""
-        t = np.concatenate([[self.last[0]], times])
-        a = np.concatenate([[self.last[1]], angles])
-        k = np.floor(a / self.arc)
-        new = []
-        for j in np.flatnonzero(k[1:] != k[:-1]) + 1:  # rows after a tooth boundary
-            step = 1 if k[j] > k[j - 1] else -1
-            # boundaries crossed, in the order the wheel reaches them
-            teeth = np.arange(k[j - 1] + (step > 0), k[j] + (step > 0), step)
-            levels = teeth * self.arc
-            new.append(t[j - 1] + (levels - a[j - 1]) / (a[j] - a[j - 1]) * (t[j] - t[j - 1]))
-        counts = self.count + np.cumsum(np.abs(np.diff(k)))
-        self.count = int(counts[-1]) if counts.size else self.count
-        if new:
-            self.pulses = np.concatenate([self.pulses, self._captured(np.concatenate(new))])
-        self.last = (t[-1], a[-1])
+        t_last, a_last, k_last = self.last
+        k = np.floor(angles / self.arc)
+        crossed = np.abs(k - np.concatenate(([k_last], k[:-1])))
+        counts = self.count + np.cumsum(crossed)
+        before, self.count = self.count, int(counts[-1])
+        if self.count != before:  # a tooth boundary in the block
+            t = np.concatenate([[t_last], times])
+            a = np.concatenate([[a_last], angles])
+            kk = np.concatenate([[k_last], k])
+            new = []
+            for j in np.flatnonzero(crossed) + 1:  # rows after a tooth boundary
+                step = 1 if kk[j] > kk[j - 1] else -1
+                # the boundaries crossed, in the order the wheel reaches them
+                levels = np.arange(kk[j - 1] + (step > 0), kk[j] + (step > 0), step) * self.arc
+                new.append(t[j - 1] + (levels - a[j - 1]) / (a[j] - a[j - 1]) * (t[j] - t[j - 1]))
+            self._add(np.concatenate(new))
+        self.last = (times[-1], angles[-1], k[-1])
         return counts
 
     def speed_at(self, times, radius, timeout):
-        """The derived speed at the times (each at or after the pulses it sees)."""
-        out = np.zeros(len(times))
+        """The derived speed [m/s] at the times (each at or after the pulses it sees)."""
         if self.pulses.size == 0:
-            return out
-        n = np.searchsorted(self.pulses, times, side="right")  # pulses at or before
-        seen = n >= 2
-        last = self.pulses[np.maximum(n - 1, 0)]
-        prev = self.pulses[np.maximum(n - 2, 0)]
-        ticks = np.maximum(np.round((last - prev) / self.tick), 1.0)
-        fresh = seen & (times - last <= timeout)
-        out[fresh] = self.arc * radius / (ticks[fresh] * self.tick)
-        return out
+            return np.zeros(len(times))
+        n = np.searchsorted(self.pulses, times, side="right") - 1  # the last pulse at or before
+        fresh = (n >= 0) & (times - self.pulses[n] <= timeout)
+        return np.where(fresh, self.speeds[n], 0.0) * radius
 
     def forget(self):
         """Keep the last two pulses only (all a later reading needs)."""
-        self.pulses = self.pulses[-2:]
+        self.pulses, self.speeds = self.pulses[-2:], self.speeds[-2:]
 
 
 class Instruments:
@@ -337,7 +341,9 @@ class Instruments:
     def _pressure(self, p):
         low, high = self.spec.pressure_range
         res = self.spec.pressure_resolution
-        codes = np.round((np.clip(p, low, high) - low) / res)
+        # np.minimum / np.maximum, not np.clip: several times faster on the
+        # plant's one-row blocks
+        codes = np.rint((np.minimum(np.maximum(p, low), high) - low) / res)
         return low + np.minimum(codes, math.floor((high - low) / res)) * res
 
     def _sample_and_hold(self, times, analog):
