@@ -52,7 +52,7 @@ TIME_SNAP = 1e-10  # s
 MAX_FREE_ROLL = 60.0  # s
 MAX_AFTER = 600.0  # s, simulated after the input ends
 MAX_SAMPLE_RATE = 1e6  # Hz
-MAX_OUTPUT_ROWS = 2_000_000  # samples of one run (~25 signals each)
+MAX_OUTPUT_ROWS = 2_000_000  # samples of one run (34 signals each, the readings included)
 METHODS = ("native", "Radau", "BDF", "LSODA")
 
 
