@@ -30,10 +30,19 @@ class ParallelBuildExt(build_ext):
         if not self.parallel:
             self.parallel = JOBS
 
+    # An FMU binary is a plain shared library: <model>.so, not a Python module's
+    # name. By full name only: distutils also asks by the last component, which
+    # the model's Python extension shares (bikemodels._native.<model>).
     def get_ext_filename(self, fullname):
-        if isinstance(self.ext_map.get(fullname), FmuBinary):
-            return os.path.join(*fullname.split(".")) + ".so"  # not a Python module
+        if fullname in FMU_FULL_NAMES:
+            return os.path.join(*fullname.split(".")) + ".so"
         return super().get_ext_filename(fullname)
+
+    def get_ext_fullpath(self, ext_name):
+        path = super().get_ext_fullpath(ext_name)
+        if ext_name in FMU_FULL_NAMES:
+            return os.path.join(os.path.dirname(path), ext_name.split(".")[-1] + ".so")
+        return path
 
     def build_extension(self, ext):
         if isinstance(ext, FmuBinary):
@@ -140,6 +149,7 @@ FMU_BINARIES = "src/bikemodels/fmu/binaries"
 # The generated C of these models is shipped (an FMU's sources/) and compiled
 # into an FMU binary: the models with a fixed-step plant.
 FMU_MODELS = ("braking_ebike", "whipple_toroidal")
+FMU_FULL_NAMES = {f"bikemodels.fmu.binaries.{model}" for model in FMU_MODELS}
 FMU_MACHINERY = ("bm_integrate.c", "bm_integrate.h", "bm_constrained.c", "bm_constrained.h",
                  "bm_linalg.h")
 

@@ -17,7 +17,7 @@ __all__ = [
     "Manoeuvre", "PressureSeries", "Rider", "UNITS", "assemble", "load_brake", "load_frame",
     "load_passive_rider", "load_rider", "load_riders", "parse_trapezoid", "pressure_input",
     "read_pressure_csv", "rider", "rider_names", "run", "solve_posture", "trapezoid",
-    "RoadProfile", "bump", "read_road_csv", "road_input",
+    "RoadProfile", "bump", "read_road_csv", "road_input", "SensorSpec", "sensor_readings",
     "Calibration", "Measurement", "calibrate", "read_measurement_csv",
 ]
 # (the calibration's module is .calibration: a submodule named calibrate would,
@@ -37,5 +37,6 @@ __getattr__, __dir__ = lazy_names(__name__, {
                     "load_passive_rider", "solve_posture"],
     ".riders": ["Rider", "load_rider", "load_riders", "rider", "rider_names"],
     ".road": ["RoadProfile", "bump", "read_road_csv", "road_input"],
+    ".sensors": ["SensorSpec", "sensor_readings"],
     ".signals": ["DESCRIPTIONS", "UNITS"],
 })
