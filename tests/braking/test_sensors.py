@@ -43,7 +43,7 @@ def _at_rest(model):
     """A plant at the static equilibrium, not moving."""
     eq = model.static_equilibrium()
     y = np.concatenate([eq.q[model.ind_q], np.zeros(len(model.ind_u)), np.zeros(model.n_x)])
-    return BrakingPlant(model, y, eq.q)
+    return BrakingPlant(model, y, eq.q, sensors=SensorSpec())
 
 
 def _level_axes(fx, fz, pitch):
@@ -183,7 +183,8 @@ def test_pressure_readings_are_codes_of_the_resolution_clipped_to_the_range():
             assert abs(code - round(code)) < 1e-9
             assert abs(reading - min(value, 50 * BAR)) <= 0.05 * BAR + 1e-6
     assert out["front_pressure_sensor"] == pytest.approx(50 * BAR)  # clipped: the top
-    default = _model().plant(20 * KMH).step(1e-3, p_front=12.345 * BAR)["front_pressure_sensor"]
+    default = _model().plant(20 * KMH, sensors=SensorSpec()).step(
+        1e-3, p_front=12.345 * BAR)["front_pressure_sensor"]
     assert abs(default - 12.345 * BAR) <= sensors_module.DEFAULT_PRESSURE_RESOLUTION / 2
 
 
@@ -294,3 +295,15 @@ def test_a_plant_stepped_row_by_row_reads_what_its_run_reads():
 def test_bad_settings_are_refused_naming_them(settings, name):
     with pytest.raises(ParameterError, match=name):
         SensorSpec.from_dict(settings)
+
+
+def test_a_plant_without_sensors_gives_the_model_outputs_alone():
+    """Instruments are opt-in for the plant (their readings cost more than the
+    step): without them the outputs are the model's, equal to a plant with
+    them on every shared key."""
+    model = _model()
+    bare, read = model.plant(20 * KMH), model.plant(20 * KMH, sensors=SensorSpec())
+    for _ in range(5):
+        a, b = bare.step(1e-3, p_front=40 * BAR), read.step(1e-3, p_front=40 * BAR)
+    assert not any(key in a for key in sensors_module.UNITS)
+    assert set(a) < set(b) and all(a[key] == b[key] for key in a)

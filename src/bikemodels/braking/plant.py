@@ -15,7 +15,7 @@ from .._native import braking_ebike as _native
 from ..errors import BikemodelsError, ConcurrentUseError, ParameterError
 from .inputs import MAX_PRESSURE
 from .limits import MAX_DRIVE_TORQUE, MAX_PLANT_STEP, MIN_PLANT_STEP, check_input, check_inputs
-from .sensors import Instruments, SensorSpec, instrument_rows
+from .sensors import Instruments, instrument_rows
 from .signals import body_signals, frame_accelerations
 from .tolerances import absolute_tolerances
 
@@ -49,9 +49,11 @@ class BrakingPlant:
     while another thread's call runs is refused (ConcurrentUseError, see
     the native Plant), the state and clock staying those of that call.
 
-    The outputs end with the instruments' readings (braking.sensors;
-    ``sensors``: a SensorSpec, default SensorSpec()), each row read as the
-    instruments read it before the controller acts: the IMU's acceleration
+    With ``sensors`` (a braking.sensors.SensorSpec; SensorSpec() for the
+    documented defaults) the outputs end with the instruments' readings.
+    They are computed in Python, about twice a step's own work, so a plant
+    without them (the default) steps at the native cost. Each row is read as
+    the instruments read it before the controller acts: the IMU's acceleration
     and the pressure sensors see the inputs held over the step that ended at
     the row (at the start: zero). The instruments remember the rows they
     have read (pulse times, held samples, noise), so a loop of steps reads
@@ -78,7 +80,7 @@ class BrakingPlant:
                                               jacobian_reuse=jacobian_reuse)
         except (TypeError, ValueError) as exc:
             raise BikemodelsError(f"plant: {exc}") from None
-        self._instruments = Instruments(model, sensors if sensors is not None else SensorSpec())
+        self._instruments = None if sensors is None else Instruments(model, sensors)
         self._readings = self._read_current()
 
     @property
@@ -151,7 +153,8 @@ class BrakingPlant:
         table = self._output_rows(times, q, u, x)
         # the instruments have read the first row (the state before the run)
         ended = np.vstack([r_start[None, :], R])  # held over the step ending at each row
-        later = self._read_instruments(times[1:], q[1:], u[1:], x[1:], ended[1:])
+        later = self._read_instruments(times[1:], q[1:], u[1:], x[1:], ended[1:]) \
+            if self._instruments is not None else {}
         table.update({key: np.concatenate([[first], later[key]]) if later else np.array([first])
                       for key, first in self._readings.items()})
         self._readings = {key: float(table[key][-1]) for key in self._readings}
@@ -170,7 +173,10 @@ class BrakingPlant:
         return {**{key: float(value[0]) for key, value in rows.items()}, **self._readings}
 
     def _read_current(self) -> dict:
-        """The instruments' reading of the plant's state now (floats)."""
+        """The instruments' reading of the plant's state now (floats; {}
+        without instruments)."""
+        if self._instruments is None:
+            return {}
         pl = self.native_plant
         y = pl.y
         rows = self._read_instruments(np.array([pl.t]), pl.q[None, :], pl.u[None, :],
