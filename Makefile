@@ -32,7 +32,7 @@ $(VENV)/.installed: $(BIN)/python $(SOURCES) | sundials
 
 # Tests run against the installed package (the src layout keeps the
 # uncompiled tree off sys.path); the slowest 15 are listed. Symbolic
-# re-derivations are marked slow: `make test-slow` (CI runs it once).
+# re-derivations and FMU rebuilds are marked slow: `make test-slow` (CI runs it once).
 test: install
 	$(BIN)/pytest tests -q -m "not slow" --durations=15
 

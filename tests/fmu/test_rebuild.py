@@ -3,7 +3,8 @@ Release build with the importer's own FMI headers), the FMU gives the same run
 as with the binary built at install, and the rebuilt binary needs libc and
 libm only (FMPy ignores buildDescription.xml's <Library name="m"/>: -lm is
 given to CMake as a standard library, which it links after the objects; as a
-linker flag, before them, a linker that drops unneeded libraries drops it)."""
+linker flag, before them, a linker that drops unneeded libraries drops it).
+A CMake build per case: marked slow, run once in CI (`make test-slow`)."""
 import os
 import shutil
 import sys
@@ -16,6 +17,7 @@ from tests.fmu.elf import dynamic_section
 from tests.fmu.slaves import Slave
 
 fmpy_build = pytest.importorskip("fmpy.build")
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
