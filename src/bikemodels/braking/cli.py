@@ -23,7 +23,8 @@ bikemodels.braking.SensorSpec's fields (pulse-wheel teeth, speed time-out,
 pressure range and resolution, sample-and-hold rate, noise and seed; see
 bikemodels.braking.sensors); without it the defaults, no hold, no noise.
 The csv and json signals end with the readings (imu_fx, imu_fz,
-imu_pitch_rate, *_wheel_pulses, *_pulse_speed, *_pressure_sensor).
+imu_pitch_rate, front_wheel_pulses, rear_wheel_pulses, front_pulse_speed,
+rear_pulse_speed, front_pressure_sensor, rear_pressure_sensor).
 
 --format table (default): events and summary; csv: the signals (SI units,
 header ``name [unit]``); json: {"events", "summary", "signals"}. --plot

@@ -1,4 +1,4 @@
-"""An FMU file from a ``PlantExport``: the archive's contents and its writing.
+"""An FMU file from a ``PlantExport``: the archive's contents and its writing::
 
     modelDescription.xml
     binaries/x86_64-linux/<model>.so     (FMI 3; FMI 2: binaries/linux64/)
