@@ -185,8 +185,11 @@ def parse_trapezoid(text: str) -> PressureSeries:
     return trapezoid(rate, level, hold, release)
 
 
-def _column(name, unit, path, line):
-    key = name.strip().lower()
+def time_or_pressure_column(key, unit, path, line):
+    """("time" | "front" | "rear", factor to SI) of a column named ``key``
+    (lower case) with ``unit``, or None for a column of another name; an
+    unknown unit is a FileFormatError naming the line (pressure inputs and
+    measurements read these columns alike)."""
     unit_key = unit.strip().lower()
     if key == "time":
         if unit_key not in TIME_UNITS:
@@ -199,8 +202,15 @@ def _column(name, unit, path, line):
             raise FileFormatError(path, line, f"unknown pressure unit [{unit}]; use "
                                   f"{', '.join(PRESSURE_UNITS)}")
         return ("rear" if "rear" in key else "front"), PRESSURE_UNITS[unit_key]
-    raise FileFormatError(path, line, f"unknown column {name.strip()!r}; expected "
-                          "'time [s]', 'pressure [bar]' and optionally 'rear pressure [bar]'")
+    return None
+
+
+def _column(name, unit, path, line):
+    found = time_or_pressure_column(name.strip().lower(), unit, path, line)
+    if found is None:
+        raise FileFormatError(path, line, f"unknown column {name.strip()!r}; expected "
+                              "'time [s]', 'pressure [bar]' and optionally 'rear pressure [bar]'")
+    return found
 
 
 def read_pressure_csv(path) -> PressureSeries:

@@ -21,8 +21,7 @@ import numpy as np
 
 from ..errors import FileFormatError, ParameterError
 from ..files import file_path, read_unit_csv
-from .inputs import MAX_FILE_BYTES, PRESSURE_UNITS, TIME_UNITS, PressureSeries, \
-    series_from_columns
+from .inputs import MAX_FILE_BYTES, PressureSeries, series_from_columns, time_or_pressure_column
 
 _SPEED = {"m/s": 1.0, "km/h": 1 / 3.6}
 #: The signals a measurement may hold (the model's signal columns), their
@@ -68,18 +67,10 @@ class Measurement:
 
 def _column(name, unit, path, line):
     key = " ".join(name.replace("_", " ").strip().lower().split())
+    found = time_or_pressure_column(key, unit, path, line)
+    if found is not None:
+        return found
     unit_key = unit.strip().lower()
-    if key == "time":
-        if unit_key not in TIME_UNITS:
-            raise FileFormatError(path, line, f"unknown time unit [{unit}]; use "
-                                  f"{', '.join(TIME_UNITS)}")
-        return "time", TIME_UNITS[unit_key]
-    if key in ("pressure", "front pressure", "pressure front", "rear pressure",
-               "pressure rear"):
-        if unit_key not in PRESSURE_UNITS:
-            raise FileFormatError(path, line, f"unknown pressure unit [{unit}]; use "
-                                  f"{', '.join(PRESSURE_UNITS)}")
-        return ("rear" if "rear" in key else "front"), PRESSURE_UNITS[unit_key]
     for signal, (names, units) in SIGNALS.items():
         if key in names:
             if unit_key not in units:
