@@ -8,7 +8,7 @@ SOURCES := pyproject.toml setup.py $(shell find src generated -type f \
 	\( -name '*.py' -o -name '*.pyx' -o -name '*.pxi' -o -name '*.c' -o -name '*.h' \
 	-o -name '*.json' -o -name '*.tir' -o -name '*.toml' -o -name '*.yaml' -o -name '*.yml' -o -name '*.txt' -o -name '*.csv' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: setup install test test-slow demo generate bench docs docs-check clean sundials
+.PHONY: setup install test test-slow demo generate bench docs docs-check clean sundials tbb
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -25,8 +25,16 @@ sundials:
 		SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 		$$SUDO apt-get update -q && $$SUDO apt-get install -y -q libsundials-dev; }
 
+# oneTBB 2021 (libtbb.so.12): ecospy, the FMI 3 importer the tests check the
+# FMUs with besides FMPy, links it and its wheel does not carry it. Debian and
+# Ubuntu: libtbb12 via apt-get; elsewhere install oneTBB 2021.
+tbb:
+	@/sbin/ldconfig -p | grep -q 'libtbb\.so\.12 ' || { \
+		SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+		$$SUDO apt-get update -q && $$SUDO apt-get install -y -q libtbb12; }
+
 install: $(VENV)/.installed
-$(VENV)/.installed: $(BIN)/python $(SOURCES) | sundials
+$(VENV)/.installed: $(BIN)/python $(SOURCES) | sundials tbb
 	$(BIN)/python -m pip install ".[test]"
 	touch $@
 
