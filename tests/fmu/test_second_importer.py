@@ -5,7 +5,10 @@ every output to 1e-12 (both pass doubles through unchanged: the differences
 measured are 0.0).
 
 ecospy needs Debian's libtbb12 (the Makefile installs it); libcosimpy's wheel
-carries libcosim whole. The FMI Library logs "Start attribute is required" for
+carries libcosim whole. ecospy prints 'Function "fmi3GetVersion" is not
+provided by this FMU.' before its "Loading FMI version 3...": fmi4c's
+placeholder, called before the binary is loaded (the binary exports the
+function: test_binary.py), and the run is unaffected. The FMI Library logs "Start attribute is required" for
 the ``time`` variable of the FMI 2 description: FMI 2.0.4 section 2.2.7 says
 the independent variable is a Real *without* a start attribute, so the
 message is the library's, and the run is unaffected.
