@@ -33,7 +33,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 
 from bench.installed import require_installed_package
 from bench.machine import banner
@@ -196,16 +195,6 @@ def controller_cases(model, folder, example, control):
     refs = {v.name: v.valueReference for v in md.modelVariables}
     speeds = [refs["vehicle_speed"], refs["front_wheel_speed"]]
 
-    def fmu_settings():
-        s = example.settings(model, DT)
-        s.R0 = 1.0  # the FMU gives the wheel's speed omega_F R0 (tests/fmu/test_abs_controller.py)
-        return s
-
-    def controller_speeds(v, w):
-        u = np.zeros(model.n)
-        u[model.index("x")], u[model.index("pitch")] = v, w
-        return u
-
     def c_loop(clocked):
         plant, s = model.plant(SPEED), example.settings(model, DT)
         return whole_run(lambda: len(plant.run(DT, 10_000, control, ctypes.pointer(s))) - 1)
@@ -222,10 +211,10 @@ def controller_cases(model, folder, example, control):
         slave.instantiate()
         slave.enterInitializationMode(startTime=0.0)
         slave.exitInitializationMode()
-        s = fmu_settings()
+        s = example.fmu_settings(model, DT)
 
         def step(k):
-            p = example.python_control(s, controller_speeds(*slave.getFloat64(speeds)))
+            p = example.python_control(s, example.fmu_speeds(model, *slave.getFloat64(speeds)))
             if p is None:
                 return False
             slave.setFloat64([refs["p_front"]], [p])
@@ -236,14 +225,14 @@ def controller_cases(model, folder, example, control):
         return result
 
     def direct_loop(clocked):
-        fmu, s = DirectFmu(folder), fmu_settings()
+        fmu, s = DirectFmu(folder), example.fmu_settings(model, DT)
         p_ref, p_value = fmu.references("p_front"), (ctypes.c_double * 1)()
         out_refs = fmu.references("vehicle_speed", "front_wheel_speed")
         out = (ctypes.c_double * 2)()
 
         def step(k):
             fmu.get_float(fmu.instance, out_refs, 2, out, 2)
-            p = example.python_control(s, controller_speeds(out[0], out[1]))
+            p = example.python_control(s, example.fmu_speeds(model, out[0], out[1]))
             if p is None:
                 return False
             p_value[0] = p

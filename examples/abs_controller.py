@@ -1,6 +1,7 @@
 """The Python side of abs_controller.c: its state as a ctypes structure, the
 settings the tests and the bench use, the build, and the same controller
-written in Python (to step the plant with ``step`` and compare).
+written in Python (to step the plant with ``step`` and compare, or around
+the braking FMU: fmu_settings, fmu_speeds).
 
 Used by tests/braking/test_plant_controller.py and bench/bench_braking.py, which load
 it by path (the checkout is not on sys.path).
@@ -61,3 +62,23 @@ def python_control(s, u):
         s.p += s.rise * s.dt
     s.p = min(max(s.p, 0.0), s.p_max)
     return s.p
+
+
+def fmu_settings(model, dt):
+    """settings for python_control around the braking FMU. The FMU gives the
+    front wheel's circumferential speed omega_F R0 (front_wheel_speed), not
+    its angular speeds: with R0 = 1 here and that speed where fmu_speeds puts
+    it, the controller's wheel speed (u[pitch] + u[theta_F]) R0 is the FMU's
+    front_wheel_speed unchanged, the slip the C loop's bit for bit."""
+    s = settings(model, dt)
+    s.R0 = 1.0
+    return s
+
+
+def fmu_speeds(model, vehicle_speed, front_wheel_speed):
+    """The speeds python_control reads (with fmu_settings), from the FMU's
+    outputs: the speed along the road at x, the wheel's at pitch."""
+    u = [0.0] * model.n
+    u[model.index("x")] = vehicle_speed
+    u[model.index("pitch")] = front_wheel_speed
+    return u

@@ -31,7 +31,7 @@ import fmpy
 import numpy as np
 from fmpy.fmi3 import FMU3Slave
 
-from abs_controller import BAR, python_control, settings
+from abs_controller import BAR, fmu_settings, fmu_speeds, python_control
 from bikemodels.braking import BrakingModel
 
 GRIPS = ("good", "normal", "bad", "worst")
@@ -73,23 +73,11 @@ class FmuPlant:
         self._fmu.freeInstance()
 
 
-def controller_speeds(model, out):
-    """The full speeds python_control reads, from the FMU's outputs: the speed
-    along the road at x and the front wheel's circumferential speed at pitch
-    (theta_F zero), so that with R0 = 1 its wheel speed (u[pitch] +
-    u[theta_F]) R0 is the FMU's front_wheel_speed (omega_F R0) unchanged."""
-    u = np.zeros(model.n)
-    u[model.index("x")] = out["vehicle_speed"]
-    u[model.index("pitch")] = out["front_wheel_speed"]
-    return u
-
-
 def stop(model, folder, controlled) -> dict:
     """One stop: the FMU's outputs at each row (after each step), the
     pressure held from each row on (NaN at the last) and how it ended."""
     fmu = FmuPlant(folder)
-    state = settings(model, DT)
-    state.R0 = 1.0  # see controller_speeds
+    state = fmu_settings(model, DT)
     rows, pressures, end = [fmu.outputs()], [], "time limit"
     while fmu.t < MAX_TIME:
         out = rows[-1]
@@ -97,7 +85,8 @@ def stop(model, folder, controlled) -> dict:
             end = "nose-over"
             break
         if controlled:
-            p = python_control(state, controller_speeds(model, out))
+            p = python_control(state, fmu_speeds(model, out["vehicle_speed"],
+                                                 out["front_wheel_speed"]))
         else:
             p = None if out["vehicle_speed"] < state.v_stop else min(len(rows) * DT * RISE, LEVEL)
         if p is None:

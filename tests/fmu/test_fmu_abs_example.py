@@ -12,6 +12,7 @@ turning and stops the bike shorter.
 """
 import ctypes
 import importlib.util
+import subprocess
 import sys
 
 import numpy as np
@@ -99,6 +100,15 @@ def test_on_the_worst_grip_the_controller_keeps_the_wheel_turning_and_stops_shor
     assert runs["controlled"]["time"] < runs["uncontrolled"]["time"]
     # no pitching to speak of on a road that cannot lift the rear
     assert max(abs(r["pitch_rate"]).max() for r in results["worst"].values()) < 0.2
+
+
+def test_it_runs_as_a_script(subprocess_env):
+    # run from anywhere, it finds abs_controller beside it (its --help: no runs)
+    proc = subprocess.run([sys.executable, str(EXAMPLES / "fmu_abs_controller.py"), "--help"],
+                          cwd=ROOT / "docs", env=subprocess_env, capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "--output" in proc.stdout
 
 
 def test_the_table(results):

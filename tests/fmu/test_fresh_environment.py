@@ -50,7 +50,8 @@ def fresh_python(tmp_path_factory) -> Path:
     venv.create(folder, with_pip=False)
     site = Path(sysconfig.get_path("purelib", scheme="venv",
                                    vars={"base": str(folder), "platbase": str(folder)}))
-    for dist in requirement_closure("fmpy", "numpy").values():
+    for name, dist in requirement_closure("fmpy", "numpy").items():
+        assert dist.files, f"{name} is installed without a RECORD: its files are unknown"
         for top in {f.parts[0] for f in dist.files if f.parts[0] != ".."}:
             link = site / top
             if not link.exists():
