@@ -33,6 +33,8 @@ from fmpy.fmi3 import FMU3Slave
 
 from abs_controller import BAR, fmu_settings, fmu_speeds, python_control
 from bikemodels.braking import BrakingModel
+from bikemodels.errors import BikemodelsError
+from bikemodels.figures import check_figure_path, save_figure
 
 GRIPS = ("good", "normal", "bad", "worst")
 SPEED = 20 / 3.6  # m/s
@@ -157,7 +159,7 @@ def figure(results, path):
     axes[0, -1].legend(fontsize="small")
     axes[1, -1].legend(fontsize="small")
     fig.suptitle("anti-lock controller around the braking FMU (FMPy), from 20 km/h")
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path, dpi=90)  # whole or not at all
     plt.close(fig)
 
 
@@ -165,6 +167,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-o", "--output", type=Path, help="write the figure to this file")
     args = parser.parse_args(argv)
+    if args.output:
+        try:  # before the runs
+            check_figure_path(args.output)
+        except BikemodelsError as exc:
+            parser.error(str(exc))
     with tempfile.TemporaryDirectory() as folder:
         results = compare(folder)
     print(table(results))

@@ -111,6 +111,17 @@ def test_it_runs_as_a_script(subprocess_env):
     assert "--output" in proc.stdout
 
 
+def test_a_figure_path_that_cannot_be_written_is_refused_before_the_runs(subprocess_env,
+                                                                         tmp_path):
+    target = tmp_path / "no_such_folder" / "stops.png"
+    proc = subprocess.run([sys.executable, str(EXAMPLES / "fmu_abs_controller.py"),
+                           "-o", str(target)], env=subprocess_env, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines()[-1].endswith(f"no such directory {str(target.parent)!r}")
+    assert proc.stdout == "" and not target.parent.exists()
+
+
 def test_the_table(results):
     lines = example.table(results).splitlines()
     assert len(lines) == 2 + 2 * len(example.GRIPS)
