@@ -151,7 +151,7 @@ FMU_BINARIES = "src/bikemodels/fmu/binaries"
 FMU_MODELS = ("braking_ebike", "whipple_toroidal")
 FMU_FULL_NAMES = {f"bikemodels.fmu.binaries.{model}" for model in FMU_MODELS}
 FMU_MACHINERY = ("bm_integrate.c", "bm_integrate.h", "bm_constrained.c", "bm_constrained.h",
-                 "bm_linalg.h")
+                 "bm_linalg.h", "bm_sensors.c", "bm_sensors.h")
 
 
 def _fmu_binding_module():
@@ -182,7 +182,7 @@ class FmuBinary(Extension):
             f"bikemodels.fmu.binaries.{model}",
             sources=[f"{FMU_C}/fmu_plant.c", f"{FMU_C}/fmi3_entry.c", f"{FMU_C}/fmi2_entry.c",
                      f"generated/{model}.c", f"{NATIVE}/bm_constrained.c",
-                     f"{NATIVE}/bm_integrate.c"],
+                     f"{NATIVE}/bm_integrate.c", f"{NATIVE}/bm_sensors.c"],
             include_dirs=[FMU_C, "generated", NATIVE, FMI_HEADERS],
             define_macros=model_sizes(model),
             depends=[f"{FMU_C}/fmu_plant.h", f"generated/{model}.h",
@@ -208,6 +208,15 @@ EXTENSIONS = {
         include_dirs=["generated", numpy.get_include()],
         extra_compile_args=COMPILE_ARGS,
         libraries=["m"] if os.name == "posix" else [],  # glibc: -lm brings libmvec
+    ),
+    # The instruments (bm_sensors.c), which the FMU binaries compile in too.
+    "sensors": Extension(
+        "bikemodels._native.sensors",
+        sources=[f"{NATIVE}/sensors.pyx", f"{NATIVE}/bm_sensors.c"],
+        include_dirs=[NATIVE, numpy.get_include()],
+        depends=[f"{NATIVE}/bm_sensors.h"],
+        extra_compile_args=COMPILE_ARGS,
+        libraries=["m"] if os.name == "posix" else [],
     ),
     "eigen": Extension(
         "bikemodels._native.eigen",

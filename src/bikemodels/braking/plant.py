@@ -51,8 +51,10 @@ class BrakingPlant:
 
     With ``sensors`` (a braking.sensors.SensorSpec; SensorSpec() for the
     documented defaults) the outputs end with the instruments' readings.
-    They are computed in Python, about twice a step's own work, so a plant
-    without them (the default) steps at the native cost. Each row is read as
+    They are computed in C (braking.sensors; the FMU's instruments), with
+    the accelerations and the generated sensor output they need evaluated
+    at each step, so a plant without them (the default) steps a little
+    faster (bench/bench_sensors.py). Each row is read as
     the instruments read it before the controller acts: the IMU's acceleration
     and the pressure sensors see the inputs held over the step that ended at
     the row (at the start: zero). The instruments remember the rows they
@@ -81,6 +83,8 @@ class BrakingPlant:
         except (TypeError, ValueError) as exc:
             raise BikemodelsError(f"plant: {exc}") from None
         self._instruments = None if sensors is None else Instruments(model, sensors)
+        # q, u entries the instruments read at every step
+        self._instrument_index = [model.index(name) for name in ("pitch", "theta_F", "theta_R")]
         self._readings = self._read_current()
 
     @property
@@ -174,14 +178,20 @@ class BrakingPlant:
 
     def _read_current(self) -> dict:
         """The instruments' reading of the plant's state now (floats; {}
-        without instruments)."""
+        without instruments), with the inputs held over the step that ended
+        now."""
         if self._instruments is None:
             return {}
-        pl = self.native_plant
-        y = pl.y
-        rows = self._read_instruments(np.array([pl.t]), pl.q[None, :], pl.u[None, :],
-                                      y[None, len(y) - self.model.n_x:], pl.r[None, :])
-        return {key: float(col[0]) for key, col in rows.items()}
+        m, pl = self.model, self.native_plant
+        q, u, r, y = pl.q, pl.u, pl.r, pl.y
+        x = y[len(y) - m.n_x:]
+        udot, _ = m.native.accelerations(q, u, m.p, r, x)
+        sensor = m.native.evaluate_rows("sensor", q[None, :], u[None, :], m.p, x=x[None, :],
+                                        r=r[None, :])
+        acc_x, acc_z = frame_accelerations(m, sensor, udot[None, :])
+        pitch, front, rear = self._instrument_index
+        return self._instruments.read_row(pl.t, q[pitch], u[pitch], acc_x[0], acc_z[0],
+                                          q[front], q[rear], u[front], u[rear], r[0], r[1])
 
     def _read_instruments(self, times, q, u, x, r) -> dict:
         """The instruments' next readings at rows of full q, u, x and the

@@ -40,7 +40,14 @@ pitch positive nose down. The road frame's gravity is g (-sin slope,
   k / sample_rate from the start of braking; each row reads the last sample,
   the analog channels interpolated linearly between rows at the instant),
   and seeded Gaussian noise on the analog channels (IMU, pressures: added
-  before the pressure's clipping and quantisation), one draw per sample.
+  before the pressure's clipping and quantisation), one draw per channel
+  per sample in the order imu_fx, imu_fz, imu_pitch_rate, front and rear
+  pressure, from xoshiro256** seeded by splitmix64 from ``seed`` (Marsaglia's
+  polar method).
+
+The instruments are computed in C (``_native/bm_sensors.c``, through
+``bikemodels._native.sensors``), row by row: the FMU of the plant compiles
+the same C, so every interface reads the same, noise included.
 """
 from __future__ import annotations
 
@@ -50,6 +57,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .._native import sensors as _native
 from ..errors import FileFormatError, ParameterError
 from ..files import file_path, read_toml
 
@@ -92,9 +100,8 @@ DESCRIPTIONS = {
                              "resolution)",
     "rear_pressure_sensor": "rear brake line pressure as its transducer reads it",
 }
-# the channels noise is added to, in the order of the draws
-_ANALOG = ("imu_fx", "imu_fz", "imu_pitch_rate", "front_pressure_sensor",
-           "rear_pressure_sensor")
+#: Seeds the noise generator takes (it is seeded with 64 bits).
+MAX_SEED = 2**64 - 1
 
 
 @dataclass(frozen=True)
@@ -134,8 +141,9 @@ class SensorSpec:
         for name in ("accel_noise", "gyro_noise", "pressure_noise"):
             _positive(name, getattr(self, name), zero=True)
         if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral) \
-                or self.seed < 0:
-            raise ParameterError("seed", f"must be an integer >= 0, got {self.seed!r}")
+                or not 0 <= self.seed <= MAX_SEED:
+            raise ParameterError("seed", f"must be an integer from 0 to 2**64 - 1, got "
+                                         f"{self.seed!r}")
 
     @classmethod
     def from_dict(cls, values: dict) -> "SensorSpec":
@@ -209,170 +217,30 @@ def sensor_readings(model, spec: SensorSpec, rows: InstrumentRows) -> dict:
     return Instruments(model, spec).read(rows)
 
 
-class _PulseWheel:
-    """One wheel-speed sensor: the pulse times so far with the speed each
-    pulse gave (the last two kept between blocks), the tooth the wheel was
-    on at the last row and the pulses counted."""
-
-    def __init__(self, arc, tick):
-        self.arc, self.tick = arc, tick
-        self.pulses = np.empty(0)  # capture times, increasing
-        self.speeds = np.empty(0)  # the derived speed from each pulse on (rad/s; 0: no interval)
-        self.count = 0
-        self.last = None  # (time, angle, tooth) of the last row
-
-    def start(self, t0, angle0, rate0):
-        """Before the first row: the wheel turning steadily at rate0."""
-        self.last = (t0, angle0, math.floor(angle0 / self.arc))
-        if rate0 == 0:
-            return
-        tooth = self.last[2] + (0 if rate0 > 0 else 1)
-        since = (angle0 - tooth * self.arc) / rate0  # >= 0: time since that tooth passed
-        self._add(t0 - since - np.array([self.arc / abs(rate0), 0.0]))
-
-    def _add(self, times):
-        """Pulses at these times (increasing), captured by the timer."""
-        captured = np.floor(times / self.tick) * self.tick
-        pulses = np.concatenate([self.pulses, captured])
-        ticks = np.maximum(np.round(np.diff(pulses) / self.tick), 1.0)  # a pulse a tick
-        speeds = np.concatenate([[0.0], self.arc / (ticks * self.tick)])  # the first: none
-        self.speeds = np.concatenate([self.speeds, speeds[len(self.speeds):]])
-        self.pulses = pulses
-
-    def advance(self, times, angles):
-        """The pulses between the last row and the rows; pulses counted at the rows."""
-        t_last, a_last, k_last = self.last
-        k = np.floor(angles / self.arc)
-        crossed = np.abs(k - np.concatenate(([k_last], k[:-1])))
-        counts = self.count + np.cumsum(crossed)
-        before, self.count = self.count, int(counts[-1])
-        if self.count != before:  # a tooth boundary in the block
-            t = np.concatenate([[t_last], times])
-            a = np.concatenate([[a_last], angles])
-            kk = np.concatenate([[k_last], k])
-            new = []
-            for j in np.flatnonzero(crossed) + 1:  # rows after a tooth boundary
-                step = 1 if kk[j] > kk[j - 1] else -1
-                # the boundaries crossed, in the order the wheel reaches them
-                levels = np.arange(kk[j - 1] + (step > 0), kk[j] + (step > 0), step) * self.arc
-                new.append(t[j - 1] + (levels - a[j - 1]) / (a[j] - a[j - 1]) * (t[j] - t[j - 1]))
-            self._add(np.concatenate(new))
-        self.last = (times[-1], angles[-1], k[-1])
-        return counts
-
-    def speed_at(self, times, radius, timeout):
-        """The derived speed [m/s] at the times (each at or after the pulses it sees)."""
-        if self.pulses.size == 0:
-            return np.zeros(len(times))
-        n = np.searchsorted(self.pulses, times, side="right") - 1  # the last pulse at or before
-        fresh = (n >= 0) & (times - self.pulses[n] <= timeout)
-        return np.where(fresh, self.speeds[n], 0.0) * radius
-
-    def forget(self):
-        """Keep the last two pulses only (all a later reading needs)."""
-        self.pulses, self.speeds = self.pulses[-2:], self.speeds[-2:]
-
-
 class Instruments:
-    """The instruments of one run, read block by block (see the module)."""
+    """The instruments of one run, read block by block (see the module): the
+    C of bm_sensors.c (bikemodels._native.sensors), the FMU's, row by row."""
 
     def __init__(self, model, spec: SensorSpec):
         if not isinstance(spec, SensorSpec):
             raise ParameterError("sensors", f"must be a SensorSpec, got {type(spec).__name__}")
         v = model.parameters.values
         self.spec = spec
-        self.g, self.slope, self.radius = v["g"], v["slope"], v["R0"]
-        arc = 2 * math.pi / spec.teeth
-        self.wheels = {"front": _PulseWheel(arc, spec.timer_resolution),
-                       "rear": _PulseWheel(arc, spec.timer_resolution)}
-        self.rng = np.random.default_rng(spec.seed) if spec.noisy else None
-        self.previous = None  # the last row's analog values (time, dict), for interpolation
-        self.held = None  # (sample index, readings at that sample)
+        low, high = spec.pressure_range
+        self.native = _native.Instruments(
+            spec.teeth, spec.speed_timeout, spec.timer_resolution, low, high,
+            spec.pressure_resolution, spec.sample_rate or 0.0, spec.accel_noise,
+            spec.gyro_noise, spec.pressure_noise, spec.seed, v["g"], v["slope"], v["R0"])
 
     def read(self, rows: InstrumentRows) -> dict:
-        if self.previous is None:
-            for name, wheel in self.wheels.items():
-                wheel.start(rows.time[0], getattr(rows, f"theta_{name}")[0],
-                            getattr(rows, f"rate_{name}")[0])
-        analog = self._analog(rows)
-        counts = {name: wheel.advance(rows.time, getattr(rows, f"theta_{name}"))
-                  for name, wheel in self.wheels.items()}
-        if self.spec.sample_rate is None:
-            out = self._sampled(rows.time, analog)
-        else:
-            out = self._sample_and_hold(rows.time, analog)
-        for wheel in self.wheels.values():
-            wheel.forget()
-        self.previous = (rows.time[-1], {key: col[-1] for key, col in analog.items()})
-        return {"imu_fx": out["imu_fx"], "imu_fz": out["imu_fz"],
-                "imu_pitch_rate": out["imu_pitch_rate"],
-                "front_wheel_pulses": counts["front"].astype(float),
-                "rear_wheel_pulses": counts["rear"].astype(float),
-                "front_pulse_speed": out["front_pulse_speed"],
-                "rear_pulse_speed": out["rear_pulse_speed"],
-                "front_pressure_sensor": out["front_pressure_sensor"],
-                "rear_pressure_sensor": out["rear_pressure_sensor"]}
+        out = self.native.read(rows.time, rows.pitch, rows.pitch_rate, rows.acc_x, rows.acc_z,
+                               rows.theta_front, rows.theta_rear, rows.rate_front,
+                               rows.rate_rear, rows.p_front, rows.p_rear)
+        return {name: out[:, k] for k, name in enumerate(_native.READINGS)}
 
-    def _analog(self, rows):
-        """The true values of the analog channels at the rows."""
-        lean = self.slope - rows.pitch  # gravity's angle to the frame's vertical
-        return {"imu_fx": rows.acc_x + self.g * np.sin(lean),
-                "imu_fz": rows.acc_z + self.g * np.cos(lean),
-                "imu_pitch_rate": np.asarray(rows.pitch_rate, float),
-                "front_pressure_sensor": rows.p_front, "rear_pressure_sensor": rows.p_rear}
-
-    def _sampled(self, times, analog):
-        """The readings of samples taken at the times, the analog values given."""
-        out = {key: np.array(col, float) for key, col in analog.items()}
-        if self.rng is not None:
-            s = self.spec
-            sigma = np.array([s.accel_noise, s.accel_noise, s.gyro_noise, s.pressure_noise,
-                              s.pressure_noise])
-            noise = self.rng.standard_normal((len(times), len(_ANALOG))) * sigma
-            for j, key in enumerate(_ANALOG):
-                out[key] = out[key] + noise[:, j]
-        for key in ("front_pressure_sensor", "rear_pressure_sensor"):
-            out[key] = self._pressure(out[key])
-        for name, wheel in self.wheels.items():
-            out[f"{name}_pulse_speed"] = wheel.speed_at(times, self.radius,
-                                                        self.spec.speed_timeout)
-        return out
-
-    def _pressure(self, p):
-        low, high = self.spec.pressure_range
-        res = self.spec.pressure_resolution
-        # np.minimum / np.maximum, not np.clip: several times faster on the
-        # plant's one-row blocks
-        codes = np.rint((np.minimum(np.maximum(p, low), high) - low) / res)
-        return low + np.minimum(codes, math.floor((high - low) / res)) * res
-
-    def _sample_and_hold(self, times, analog):
-        """Each row reads the last sample at or before it."""
-        rate = self.spec.sample_rate
-        index = np.floor(times * rate + 1e-9).astype(np.int64)  # roundoff: a row on an instant
-        t_prev = np.concatenate([[self.previous[0]], times[:-1]]) if self.previous \
-            else np.concatenate([[times[0]], times[:-1]])
-        prev = {key: np.concatenate([[self.previous[1][key]] if self.previous else col[:1],
-                                     col[:-1]]) for key, col in analog.items()}
-        last_index = self.held[0] if self.held else None
-        new = np.ones(len(times), bool) if last_index is None else index > last_index
-        new[1:] &= index[1:] > index[:-1]
-        rows = np.flatnonzero(new)
-        instants = index[rows] / rate
-        # the analog values at the instants: linear between the row before and the row
-        span = times[rows] - t_prev[rows]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            w = np.where(span > 0, (instants - t_prev[rows]) / span, 1.0)
-        w = np.clip(w, 0.0, 1.0)  # the first row ever: the instant before it reads it
-        at = {key: (1 - w) * prev[key][rows] + w * col[rows] for key, col in analog.items()}
-        samples = self._sampled(instants, at)
-        # each row: the latest sample so far
-        which = np.cumsum(new) - 1
-        out = {}
-        for key, col in samples.items():
-            held = self.held[1][key] if self.held else np.nan
-            values = np.concatenate([[held], col])
-            out[key] = values[which + 1]
-        if rows.size:
-            self.held = (int(index[rows[-1]]), {key: col[-1] for key, col in samples.items()})
-        return out
+    def read_row(self, time, pitch, pitch_rate, acc_x, acc_z, theta_front, theta_rear,
+                 rate_front, rate_rear, p_front, p_rear) -> dict:
+        """The readings at one row (floats), as ``read`` of that row."""
+        return dict(zip(_native.READINGS, self.native.read_row(
+            time, pitch, pitch_rate, acc_x, acc_z, theta_front, theta_rear, rate_front,
+            rate_rear, p_front, p_rear)))
