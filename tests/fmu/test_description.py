@@ -7,6 +7,7 @@ import fmpy
 import pytest
 from fmpy.validation import validate_fmu
 
+from bikemodels.braking import SensorSpec
 from bikemodels.braking.inputs import MAX_PRESSURE
 from bikemodels.braking.sensors import UNITS as SENSOR_READINGS
 from bikemodels.braking.signals import DESCRIPTIONS
@@ -33,7 +34,7 @@ def test_archive_layout(models, exported, key, version):
     sources = {f"sources/{n}" for n in (
         "fmu_plant.c", "fmu_plant.h", f"fmi{version}_entry.c", f"{model}_fmu_binding.c",
         f"{model}.c", f"{model}.h", "bm_integrate.c", "bm_integrate.h", "bm_constrained.c",
-        "bm_constrained.h", "bm_linalg.h")}
+        "bm_constrained.h", "bm_linalg.h", "bm_sensors.c", "bm_sensors.h")}
     build = {"sources/buildDescription.xml"} if version == 3 else set()
     assert names == {"modelDescription.xml", f"binaries/{platform}/{model}.so",
                      "resources/plant.txt"} | sources | build
@@ -59,10 +60,10 @@ def test_braking_variables(models, exported, version):
     assert (v["T_drive"].unit, v["T_drive"].min, v["T_drive"].max) == ("N.m", None, None)
     assert v["p_front"].description == "front brake line pressure"
     outputs = [n for n, x in v.items() if x.causality == "output"]
-    # every plant output but the instruments' readings (braking.sensors: not
-    # yet in the FMU's C, issue 17 item 1)
-    assert outputs == [n for n in model.plant(5.0).outputs()
-                       if n != "time" and n not in SENSOR_READINGS]
+    # every plant output, the instruments' readings last
+    assert outputs == [n for n in model.plant(5.0, sensors=SensorSpec()).outputs()
+                       if n != "time"]
+    assert outputs[-len(SENSOR_READINGS):] == list(SENSOR_READINGS)
     assert all(v[n].description == DESCRIPTIONS[n] for n in outputs)
     assert (v["front_load"].unit, v["pitch_rate"].unit) == ("N", "rad/s")
     for item in man["parameters"]:

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from bikemodels.braking import SensorSpec
 from tests.fmu.conftest import BAR, DT, SPEED
 from tests.fmu.slaves import Slave
 
@@ -30,7 +31,7 @@ def kept(fmu):
 
 
 def test_refused_calls_keep_the_state_and_the_run_goes_on(models, braking):
-    fmu, plant = braking, models["lockup"].plant(SPEED)
+    fmu, plant = braking, models["lockup"].plant(SPEED, sensors=SensorSpec())
     set_float = fmu.fmu.setFloat64 if fmu.version == 3 else fmu.fmu.setReal
     vr = {n: fmu.variables[n].valueReference for n in fmu.variables}
     refusals = [  # (a doStep of h, or values to set; words of the message)
@@ -46,6 +47,8 @@ def test_refused_calls_keep_the_state_and_the_run_goes_on(models, braking):
         ({"vehicle_speed": 1.0}, ["vehicle_speed", "an output"]),
         ({"g": 9.7}, ["g = 9.7", "structural", "export"]),
         ({"rtol": 1e-4}, ["rtol", "fixed after initialization"]),
+        ({"sample_rate": 100.0}, ["sample_rate", "a sensor setting", "fixed after "
+                                                                    "initialization"]),
         ({"mu_pad": math.nan}, ["mu_pad", "must be finite"]),
     ]
     for k in range(200):

@@ -4,6 +4,7 @@ import fmpy
 import pytest
 from fmpy.fmi3 import FMU3Slave
 
+from bikemodels.braking import SensorSpec
 from tests.fmu.conftest import BAR, DT, SPEED
 from tests.fmu.slaves import Slave
 
@@ -19,8 +20,8 @@ def test_two_instances_step_independently(models, exported, version):
     braked, rolling, upright = (Slave(braking, "braked").initialize(),
                                 Slave(braking, "rolling").initialize(),
                                 Slave(bike, "bike").initialize())
-    plant = models["lockup"].plant(SPEED)
-    free = models["lockup"].plant(SPEED)
+    plant = models["lockup"].plant(SPEED, sensors=SensorSpec())
+    free = models["lockup"].plant(SPEED, sensors=SensorSpec())
     for k in range(300):  # interleaved: one brakes, its twin rolls on
         a = braked.step(DT, p_front=ramp(k))
         b = rolling.step(DT, p_rear=0.0)

@@ -1,10 +1,12 @@
 """Stepped by FMPy, the FMUs give the plant's run: every output of the braking FMU
 equals BrakingPlant.step through a lock-up and a nose-over, and the Whipple FMU
 equals its native Plant.step, for FMI 3 and FMI 2 (to 1e-12; the same C), at a fixed
-step and at steps of changing length."""
+step and at steps of changing length; the braking FMU's instruments as the plant's
+with sensors=SensorSpec() (tests/fmu/test_sensors.py: other settings)."""
 import numpy as np
 import pytest
 
+from bikemodels.braking import SensorSpec
 from bikemodels.braking.sensors import UNITS as SENSOR_READINGS
 from tests.fmu.conftest import BAR, DT, SPEED, WHIPPLE
 from tests.fmu.slaves import Slave
@@ -24,16 +26,15 @@ def assert_same(fmu_rows, plant_rows, names):
 
 
 def plant_outputs(row):
-    """The plant's outputs the FMU gives: all but the time and the
-    instruments' readings (braking.sensors: not yet in the FMU's C, issue 17
-    item 1)."""
-    return [n for n in row if n != "time" and n not in SENSOR_READINGS]
+    """The plant's outputs the FMU gives: all but the time (the instruments'
+    readings included)."""
+    return [n for n in row if n != "time"]
 
 
 def braking_run(models, exported, key, version, steps):
     _, folder = exported(key, version)
     fmu = Slave(folder).initialize()
-    plant = models[key].plant(SPEED)
+    plant = models[key].plant(SPEED, sensors=SensorSpec())  # the FMU's default settings
     rows = [(fmu.get(*fmu.outputs), plant.outputs())]
     for k in range(steps):
         rows.append((fmu.step(DT, p_front=ramp(k)), plant.step(DT, p_front=ramp(k))))
@@ -45,7 +46,8 @@ def braking_run(models, exported, key, version, steps):
 def test_lockup_run_equals_the_plant(models, exported, version):
     fmu_rows, plant_rows = braking_run(models, exported, "lockup", version, 500)
     names = plant_outputs(plant_rows[0])
-    assert set(fmu_rows[0]) == set(names)  # every output of BrakingPlant.outputs() but those
+    assert set(fmu_rows[0]) == set(names)  # every output of BrakingPlant.outputs()
+    assert set(SENSOR_READINGS) < set(names)
     assert_same(fmu_rows, plant_rows, names)
     # the front wheel locked, the bike still rolling
     assert plant_rows[-1]["front_wheel_speed"] < 0.01 < 4.0 < plant_rows[-1]["vehicle_speed"]
@@ -88,7 +90,7 @@ def test_variable_communication_steps(models, exported, version):
     # each doStep is one plant step of its own h: 0.5, 1 and 2 ms in turn
     _, folder = exported("lockup", version)
     fmu = Slave(folder).initialize()
-    plant = models["lockup"].plant(SPEED)
+    plant = models["lockup"].plant(SPEED, sensors=SensorSpec())
     t = 0.0
     for k in range(300):
         h = (0.5e-3, 1e-3, 2e-3)[k % 3]

@@ -393,15 +393,17 @@ class BrakingModel:
         return float(out[self.native.output_slots("energy")["energy"]])
 
     def export_fmu(self, path, fmi_version=3, *, speed=20 / 3.6, substeps=1, rtol=1e-3,
-                   atol=1e-6, max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
+                   atol=1e-6, max_substeps=None, jacobian_reuse=JACOBIAN_REUSE, sensors=None):
         """Write the plant as an FMI co-simulation FMU (``fmi_version`` 3 or 2, no
         Python inside) starting as ``plant(speed, ...)`` [m/s]; see bikemodels.fmu.
-        Returns the path."""
+        Its outputs end with the instruments' readings, as ``plant(speed,
+        sensors=sensors)``'s (``sensors``: a SensorSpec, the start values of the
+        FMU's sensor settings; default SensorSpec()). Returns the path."""
         from ..fmu.braking import export_braking
 
         return export_braking(self, path, fmi_version, speed=speed, substeps=substeps,
                               rtol=rtol, atol=atol, max_substeps=max_substeps,
-                              jacobian_reuse=jacobian_reuse)
+                              jacobian_reuse=jacobian_reuse, sensors=sensors)
 
     # -- starts ----------------------------------------------------------
     def rolling_start(self, speed):

@@ -100,6 +100,23 @@ DESCRIPTIONS = {
                              "resolution)",
     "rear_pressure_sensor": "rear brake line pressure as its transducer reads it",
 }
+#: The settings (SensorSpec's fields; the range's two ends apart): unit, description.
+SETTINGS = {
+    "teeth": ("-", "pulse wheel teeth per revolution (wheel-speed sensors)"),
+    "speed_timeout": ("s", "no pulse for this long: the pulse-timed speed reads 0"),
+    "timer_resolution": ("s", "tick of the timer that captures the pulse times"),
+    "pressure_low": ("Pa", "pressure sensors' range, low end (readings clipped to it)"),
+    "pressure_high": ("Pa", "pressure sensors' range, high end"),
+    "pressure_resolution": ("Pa", "pressure sensors' resolution (one code)"),
+    "sample_rate": ("Hz", "sample-and-hold rate, samples at k / sample_rate (0: none, every "
+                          "step reads)"),
+    "accel_noise": ("m/s^2", "standard deviation of the Gaussian noise on imu_fx, imu_fz "
+                             "(0: none)"),
+    "gyro_noise": ("rad/s", "standard deviation of the noise on imu_pitch_rate (0: none)"),
+    "pressure_noise": ("Pa", "standard deviation of the noise on the pressure sensors, added "
+                             "before their range and resolution (0: none)"),
+    "seed": ("-", "seed of the noise generator (xoshiro256** seeded by splitmix64)"),
+}
 #: Seeds the noise generator takes (it is seeded with 64 bits).
 MAX_SEED = 2**64 - 1
 

@@ -122,8 +122,8 @@ def build_description(model: str, source_files, definitions: dict) -> bytes:
     """FMI 3's sources/buildDescription.xml: the C files to compile (C99, libm)."""
     root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
     config = ET.SubElement(root, "BuildConfiguration", modelIdentifier=model,
-                           description="the FMU wrapper, the fixed-step machinery and the "
-                                       "generated model: link with -lm")
+                           description="the FMU wrapper, the fixed-step machinery, the "
+                                       "instruments and the generated model: link with -lm")
     files = ET.SubElement(config, "SourceFileSet", language="C99",
                           compilerOptions="-O3 -fno-math-errno")
     for name in source_files:

@@ -4,7 +4,8 @@
     binaries/x86_64-linux/<model>.so     (FMI 3; FMI 2: binaries/linux64/)
     resources/plant.txt                  the export (resources.py)
     sources/                             the C to rebuild the binary: the wrapper,
-                                         the fixed-step machinery, the generated
+                                         the fixed-step machinery and the
+                                         instruments (bm_sensors.c), the generated
                                          model and its binding; FMI 3 lists them in
                                          sources/buildDescription.xml, FMI 2 in
                                          modelDescription.xml
@@ -31,9 +32,9 @@ from .plant import PlantExport
 
 FMI_VERSIONS = (3, 2)
 MACHINERY = ("bm_constrained.c", "bm_constrained.h", "bm_integrate.c", "bm_integrate.h",
-             "bm_linalg.h")
+             "bm_linalg.h", "bm_sensors.c", "bm_sensors.h")
 # the .c files an importer compiles, besides the version's entry points
-COMPILED = ("fmu_plant.c", "bm_constrained.c", "bm_integrate.c")
+COMPILED = ("fmu_plant.c", "bm_constrained.c", "bm_integrate.c", "bm_sensors.c")
 
 
 def check_fmi_version(fmi_version):

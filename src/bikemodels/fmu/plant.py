@@ -34,6 +34,23 @@ class Output:
 
 
 @dataclass(frozen=True)
+class Sensors:
+    """The instruments of the plant (c/fmu_plant.c reads them through
+    _native/bm_sensors.c): where their row comes from, their readings (name,
+    unit, description, in bm_sensors.h's order) and their settings (name,
+    type, unit, description, start value, least value, greatest value),
+    in fmu_plant.h's order."""
+
+    function: str  # the generated sensor output
+    slots: tuple  # row_x, row_z, bias_x, bias_z: its entries (a row: one per speed)
+    coordinates: tuple  # pitch, theta_F, theta_R: q and u entries
+    pressure_inputs: tuple  # front, rear: r entries
+    parameters: tuple  # g, slope, R0: parameter indices
+    readings: tuple  # ((name, unit, description), ...)
+    settings: tuple  # ((name, type, unit, description, start, min, max), ...)
+
+
+@dataclass(frozen=True)
 class Variable:
     """One FMU variable, as modelDescription.xml declares it."""
 
@@ -67,6 +84,7 @@ class PlantExport:
     outputs: list
     controls: dict  # rtol, atol, substeps, max_substeps, jacobian_reuse
     tables: list = field(default_factory=list)  # (knots, values, slopes) or None, per table
+    sensors: Sensors | None = None  # the instruments, if the plant has them
     projection_tolerance: float = 1e-13
     stop_time: float = 1.0
     step_size: float = 1e-3
@@ -84,6 +102,8 @@ class PlantExport:
                                 min=_bound(self.input_min[j]), max=_bound(self.input_max[j])))
         for o in self.outputs:
             out.append(Variable(o.name, len(out), "output", "Float64", o.unit, o.description))
+        for name, unit, description in (self.sensors.readings if self.sensors else ()):
+            out.append(Variable(name, len(out), "output", "Float64", unit, description))
         for k, item in enumerate(man["parameters"]):
             structural = self.structural[k]
             note = ("structural: the start state was solved for this value, fixed at export"
@@ -96,6 +116,10 @@ class PlantExport:
             description = self.atol_description if name == "atol" else text
             out.append(Variable(name, len(out), "control", kind, unit, description, "fixed",
                                 c[name], min=low, max=MAX_SUBSTEPS if kind == "Int32" else None))
+        for name, kind, unit, text, start, low, high in (self.sensors.settings
+                                                         if self.sensors else ()):
+            out.append(Variable(name, len(out), "parameter", kind, unit, text, "fixed", start,
+                                min=low, max=high))
         return out
 
 

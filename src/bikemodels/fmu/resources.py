@@ -2,10 +2,10 @@
 
 Whitespace-separated tokens in a fixed order (read_export in c/fmu_plant.c):
 
-    bikemodels-fmu-plant 1
+    bikemodels-fmu-plant 2
     token TOKEN                      (the FMU's instantiation token / GUID)
     model NAME SOURCE_HASH           (the generated model the binary is built for)
-    sizes n n_r n_p n_x n_tables ny n_out
+    sizes n n_r n_p n_x n_tables ny n_out n_readings
     names NAME ...                   (every variable, by value reference)
     parameters P ...                 (n_p)
     structural 0|1 ...               (n_p: 1 = fixed at export)
@@ -18,6 +18,9 @@ Whitespace-separated tokens in a fixed order (read_export in c/fmu_plant.c):
     controls RTOL ATOL SUBSTEPS MAX_SUBSTEPS JACOBIAN_REUSE
     table K N S... F... DF...        (per table: N knots, values, slopes)
     output SCALE_PARAMETER LOWER N_TERMS (SOURCE INDEX SIGN)...   (per output)
+    sensors FUNCTION ROW_X ROW_Z BIAS_X BIAS_Z PITCH THETA_F THETA_R P_FRONT P_REAR
+            G SLOPE R0 TEETH SEED R...     (with instruments, n_readings > 0: the
+                                            source of their row, then their settings)
     end
 
 Real numbers are the 16 hex digits of their IEEE 754 bits: exact, and read
@@ -56,12 +59,13 @@ def plant_text(export: PlantExport, token: str) -> str:
         raise BikemodelsError("FMU export: two variables have the same name")
     c = export.controls
     lines = [
-        "bikemodels-fmu-plant 1",
+        "bikemodels-fmu-plant 2",
         f"token {token}",
         f"model {man['model']} {man['source_hash']}",
         "sizes " + " ".join(str(v) for v in (
             sizes["n_q"], sizes["n_r"], sizes["n_p"], sizes["n_x"], len(man.get("tables", [])),
-            len(export.y0), len(export.outputs))),
+            len(export.y0), len(export.outputs),
+            len(export.sensors.readings) if export.sensors else 0)),
         "names " + " ".join(v.name for v in variables),
         _line("parameters", export.p),
         "structural " + " ".join("1" if flag else "0" for flag in export.structural),
@@ -84,5 +88,16 @@ def plant_text(export: PlantExport, token: str) -> str:
         lower = math.nan if o.lower is None else o.lower
         terms = " ".join(f"{source} {index} {sign}" for source, index, sign in o.terms)
         lines.append(f"output {scale} {bits(lower)} {len(o.terms)} {terms}")
+    if export.sensors:
+        lines.append(_sensor_line(export.sensors))
     lines.append("end")
     return "\n".join(lines) + "\n"
+
+
+def _sensor_line(sensors) -> str:
+    settings = {name: start for name, _, _, _, start, _, _ in sensors.settings}
+    integers = (*sensors.slots, *sensors.coordinates, *sensors.pressure_inputs,
+                *sensors.parameters, settings["teeth"], settings["seed"])
+    reals = [start for name, kind, _, _, start, _, _ in sensors.settings if kind == "Float64"]
+    return " ".join(["sensors", sensors.function, *(str(v) for v in integers),
+                     *(bits(v) for v in reals)])

@@ -8,6 +8,7 @@ from ..errors import BikemodelsError
 # manifest unit: (FMI unit name, {base unit: exponent})
 UNITS = {
     "s": ("s", {"s": 1}),
+    "Hz": ("Hz", {"s": -1}),
     "m": ("m", {"m": 1}),
     "m^2": ("m2", {"m": 2}),
     "rad": ("rad", {"rad": 1}),

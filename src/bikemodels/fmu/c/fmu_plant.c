@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bm_sensors.h"
 #include "fmu_plant.h"
 
 enum { MODE_INSTANTIATED, MODE_INITIALIZATION, MODE_STEP, MODE_TERMINATED };
@@ -29,13 +30,30 @@ typedef struct {
     double lower;
 } output_map;
 
+/* The instruments (bm_sensors.h): where their row comes from. */
+typedef struct {
+    int function;                       /* the generated sensor output, by binding index */
+    int row_x, row_z, bias_x, bias_z;   /* its slots (a row: n entries, one per speed) */
+    int pitch, angle[2];                /* q, u entries: pitch, theta_F, theta_R */
+    int pressure[2];                    /* r entries (front, rear) */
+    int g, slope, radius;               /* parameter indices */
+} sensor_map;
+
+/* The sensor settings' value references after the step controls, in order. */
+enum { SENSOR_SPEED_TIMEOUT, SENSOR_TIMER_RESOLUTION, SENSOR_PRESSURE_LOW,
+       SENSOR_PRESSURE_HIGH, SENSOR_PRESSURE_RESOLUTION, SENSOR_SAMPLE_RATE,
+       SENSOR_ACCEL_NOISE, SENSOR_GYRO_NOISE, SENSOR_PRESSURE_NOISE, SENSOR_N_FLOAT };
+enum { SENSOR_TEETH, SENSOR_SEED, SENSOR_N_INT };
+#define MAX_SEED 2147483647
+
 struct fmu_plant {
     fmu_log log;
     void *env;
     int mode;
     const bm_model *md;
     int n, ny, n_r, n_p, n_x, n_out, n_vars;
-    int vr_outputs, vr_parameters, vr_controls;  /* first value references */
+    int n_readings;  /* the instruments' outputs after the n_out others: 0 or BM_N_READINGS */
+    int vr_outputs, vr_parameters, vr_controls, vr_sensors;  /* first value references */
     char **names;  /* by value reference */
     char *text;    /* resources/plant.txt, tokenised in place (the names point into it) */
     /* the export */
@@ -60,6 +78,11 @@ struct fmu_plant {
     int problem_ready;
     bm_jacobian_reuse reuse;
     bm_integration_stats stats;
+    /* the instruments (n_readings > 0) */
+    sensor_map sm;
+    bm_sensor_settings sensors_start, sensors;
+    bm_instruments instruments;
+    double *sensor_out, *udot;
 };
 
 static const char *status_text(int status)
@@ -292,13 +315,61 @@ static int read_tables(fmu_plant *m, reader *rd)
     return status;
 }
 
+/* sensors FUNCTION ROW_X ROW_Z BIAS_X BIAS_Z PITCH THETA_F THETA_R R_FRONT R_REAR
+ *         G SLOPE R0 TEETH SEED (9 settings) -- or nothing without instruments */
+static int read_sensors(fmu_plant *m, reader *rd)
+{
+    const fmu_binding *b = &fmu_model_binding;
+    if (!m->n_readings) return 0;
+    sensor_map *sm = &m->sm;
+    bm_sensor_settings *s = &m->sensors_start;
+    int seed = 0;
+    if (keyword(rd, "sensors") < 0) return -1;
+    const char *name = next(rd);
+    sm->function = 0;
+    while (name && sm->function < b->n_functions && strcmp(b->functions[sm->function].name, name))
+        sm->function++;
+    if (!name || sm->function == b->n_functions) return bad(rd, "the sensor output's function");
+    const int size = b->functions[sm->function].size;
+    if (integer(rd, "row_x", 0, size - m->n, &sm->row_x) < 0
+        || integer(rd, "row_z", 0, size - m->n, &sm->row_z) < 0
+        || integer(rd, "bias_x", 0, size - 1, &sm->bias_x) < 0
+        || integer(rd, "bias_z", 0, size - 1, &sm->bias_z) < 0
+        || integer(rd, "pitch", 0, m->n - 1, &sm->pitch) < 0
+        || integer(rd, "theta_F", 0, m->n - 1, &sm->angle[BM_FRONT]) < 0
+        || integer(rd, "theta_R", 0, m->n - 1, &sm->angle[BM_REAR]) < 0
+        || integer(rd, "the front pressure input", 0, m->n_r - 1, &sm->pressure[BM_FRONT]) < 0
+        || integer(rd, "the rear pressure input", 0, m->n_r - 1, &sm->pressure[BM_REAR]) < 0
+        || integer(rd, "g", 0, m->n_p - 1, &sm->g) < 0
+        || integer(rd, "slope", 0, m->n_p - 1, &sm->slope) < 0
+        || integer(rd, "R0", 0, m->n_p - 1, &sm->radius) < 0
+        || integer(rd, "teeth", 1, BM_SENSORS_MAX_TEETH, &s->teeth) < 0
+        || integer(rd, "seed", 0, MAX_SEED, &seed) < 0
+        || real(rd, "speed_timeout", &s->speed_timeout) < 0
+        || real(rd, "timer_resolution", &s->timer_resolution) < 0
+        || real(rd, "pressure_low", &s->pressure_low) < 0
+        || real(rd, "pressure_high", &s->pressure_high) < 0
+        || real(rd, "pressure_resolution", &s->pressure_resolution) < 0
+        || real(rd, "sample_rate", &s->sample_rate) < 0
+        || real(rd, "accel_noise", &s->accel_noise) < 0
+        || real(rd, "gyro_noise", &s->gyro_noise) < 0
+        || real(rd, "pressure_noise", &s->pressure_noise) < 0)
+        return -1;
+    s->seed = (uint64_t)seed;
+    const char *wrong = bm_sensor_settings_check(s);
+    if (wrong) return fail(m, "resources/plant.txt: the sensor setting %s is out of range", wrong);
+    m->sensor_out = malloc(sizeof(double) * (size_t)size);
+    m->udot = malloc(sizeof(double) * (size_t)(m->n + 1));
+    return m->sensor_out && m->udot ? 0 : fail(m, "out of memory");
+}
+
 static int read_export(fmu_plant *m, reader *rd, const char *token)
 {
     const fmu_binding *b = &fmu_model_binding;
     const bm_model *md = m->md;
     int version, n_tables;
     if (keyword(rd, "bikemodels-fmu-plant") < 0
-        || integer(rd, "format version 1", 1, 1, &version) < 0 || keyword(rd, "token") < 0)
+        || integer(rd, "format version 2", 2, 2, &version) < 0 || keyword(rd, "token") < 0)
         return -1;
     const char *file_token = next(rd);
     if (!file_token || strcmp(file_token, token))
@@ -316,12 +387,16 @@ static int read_export(fmu_plant *m, reader *rd, const char *token)
         || integer(rd, "n_x", md->n_x, md->n_x, &m->n_x) < 0
         || integer(rd, "n_tables", md->n_tables, md->n_tables, &n_tables) < 0
         || integer(rd, "ny", m->w->ny, m->w->ny, &m->ny) < 0
-        || integer(rd, "n_out", 0, 100000, &m->n_out) < 0)
+        || integer(rd, "n_out", 0, 100000, &m->n_out) < 0
+        || integer(rd, "n_readings", 0, BM_N_READINGS, &m->n_readings) < 0
+        || (m->n_readings != 0 && m->n_readings != BM_N_READINGS
+            && bad(rd, "0 or the instruments' readings") < 0))
         return -1;
     m->vr_outputs = 1 + m->n_r;
-    m->vr_parameters = m->vr_outputs + m->n_out;
+    m->vr_parameters = m->vr_outputs + m->n_out + m->n_readings;
     m->vr_controls = m->vr_parameters + m->n_p;
-    m->n_vars = m->vr_controls + 5;
+    m->vr_sensors = m->vr_controls + 5;
+    m->n_vars = m->vr_sensors + (m->n_readings ? SENSOR_N_FLOAT + SENSOR_N_INT : 0);
     if (!(m->names = calloc((size_t)m->n_vars, sizeof(char *)))) return fail(m, "out of memory");
     if (keyword(rd, "names") < 0) return -1;
     for (int k = 0; k < m->n_vars; k++)
@@ -347,7 +422,9 @@ static int read_export(fmu_plant *m, reader *rd, const char *token)
         || integer(rd, "max_substeps", s->substeps, MAX_SUBSTEPS, &s->max_substeps) < 0
         || integer(rd, "jacobian_reuse", 1, MAX_SUBSTEPS, &s->jacobian_reuse) < 0)
         return -1;
-    if (read_tables(m, rd) < 0 || read_outputs(m, rd) < 0 || keyword(rd, "end") < 0) return -1;
+    if (read_tables(m, rd) < 0 || read_outputs(m, rd) < 0 || read_sensors(m, rd) < 0
+        || keyword(rd, "end") < 0)
+        return -1;
     return 0;
 }
 
@@ -383,6 +460,41 @@ static void compute_outputs(fmu_plant *m)
     }
 }
 
+/* The instruments' next row: the state now, the inputs held over the step
+ * that ended now; their readings are the outputs after the n_out others. */
+static int read_instruments(fmu_plant *m)
+{
+    if (!m->n_readings) return 0;
+    const fmu_binding *b = &fmu_model_binding;
+    const sensor_map *sm = &m->sm;
+    const double *q = m->P.q, *u = m->P.u, *x = states_x(m), *r = m->P.r;
+    const int status = bm_accelerations(m->w, q, u, x, r, m->p, m->udot, NULL, NULL);
+    if (status < 0) return status;
+    b->functions[sm->function].fn(q, u, x, bm_full_inputs(m->w, q, u, x, r, m->p), m->p,
+                                  m->sensor_out);
+    const double *so = m->sensor_out;
+    bm_sensor_row row = {
+        .time = m->t, .pitch = q[sm->pitch], .pitch_rate = u[sm->pitch],
+        .acc_x = bm_sensor_frame_acceleration(so + sm->row_x, m->udot, m->n, so[sm->bias_x]),
+        .acc_z = bm_sensor_frame_acceleration(so + sm->row_z, m->udot, m->n, so[sm->bias_z])};
+    for (int side = 0; side < 2; side++) {
+        row.angle[side] = q[sm->angle[side]];
+        row.rate[side] = u[sm->angle[side]];
+        row.pressure[side] = r[sm->pressure[side]];
+    }
+    bm_instruments_read(&m->instruments, &row, m->out + m->n_out);
+    return 0;
+}
+
+/* The instruments started afresh with the settings now, and their first row. */
+static int start_instruments(fmu_plant *m)
+{
+    if (!m->n_readings) return 0;
+    bm_instruments_init(&m->instruments, &m->sensors, m->p[m->sm.g], m->p[m->sm.slope],
+                        m->p[m->sm.radius]);
+    return read_instruments(m);
+}
+
 /* q, u, lam and the outputs at (t, y) with the parameters and inputs now. */
 static int settle(fmu_plant *m)
 {
@@ -405,7 +517,9 @@ static int restart(fmu_plant *m)
     m->reuse.max_calls = m->c.jacobian_reuse;
     m->reuse.calls = 0;
     m->reuse.gamma_h = 0.0;
-    const int status = settle(m);
+    m->sensors = m->sensors_start;
+    int status = settle(m);
+    if (status == 0) status = start_instruments(m);
     return status < 0 ? fail(m, "the exported start state does not evaluate: %s",
                              status_text(status)) : 0;
 }
@@ -438,7 +552,7 @@ fmu_plant *fmu_plant_new(const char *token, const char *resources, fmu_log log, 
         m->ydot = malloc(sizeof(double) * (ny + 1));
         m->atolv = malloc(sizeof(double) * (ny + 1));
         m->work = malloc(sizeof(double) * (ny * (2 * ny + 7) + (size_t)m->n));  /* bm_fixed_step's */
-        m->out = malloc(sizeof(double) * ((size_t)m->n_out + 1));
+        m->out = malloc(sizeof(double) * ((size_t)(m->n_out + m->n_readings) + 1));
         m->piv = malloc(sizeof(int) * (ny + 1));
         ok = m->p && m->p_before && m->r_before && m->y && m->q && m->ydot && m->atolv
              && m->work && m->out && m->piv;
@@ -469,6 +583,7 @@ void fmu_plant_free(fmu_plant *m)
     free(m->outputs); free(m->terms); free(m->used); free(m->used_offset); free(m->used_out);
     free(m->p); free(m->p_before); free(m->r_before); free(m->y); free(m->q); free(m->ydot);
     free(m->atolv); free(m->work); free(m->out); free(m->piv);
+    free(m->sensor_out); free(m->udot);
     free(m);
 }
 
@@ -490,9 +605,14 @@ int fmu_plant_exit_initialization(fmu_plant *m)
         return fail(m, "max_substeps = %d: must be at least substeps = %d", m->c.max_substeps,
                     m->c.substeps);
     for (int i = 0; i < m->ny; i++) m->atolv[i] = m->c.atol / m->atol_divisor[i];
+    if (m->n_readings && bm_sensor_settings_check(&m->sensors))  /* (each checked when set) */
+        return fail(m, "pressure_low = %g, pressure_high = %g: the sensors' range must have "
+                    "pressure_low < pressure_high", m->sensors.pressure_low,
+                    m->sensors.pressure_high);
     m->reuse.max_calls = m->c.jacobian_reuse;
     m->reuse.calls = 0;
-    const int status = settle(m);
+    int status = settle(m);
+    if (status == 0) status = start_instruments(m);  /* the first row: the start */
     if (status < 0)
         return fail(m, "the start state does not evaluate with these parameters and inputs: %s",
                     status_text(status));
@@ -519,8 +639,10 @@ int fmu_plant_do_step(fmu_plant *m, double t, double h, double *t_reached)
     }
     m->t = t + h;
     compute_outputs(m);
+    const int read = read_instruments(m);
     *t_reached = m->t;
-    return 0;
+    return read < 0 ? fail(m, "the instruments cannot read the state at t = %.17g s: %s", m->t,
+                           status_text(read)) : 0;
 }
 
 int fmu_plant_terminate(fmu_plant *m)
@@ -539,7 +661,7 @@ int fmu_plant_reset(fmu_plant *m)
 /* ---- variables ------------------------------------------------------------ */
 
 enum { KIND_TIME, KIND_INPUT, KIND_OUTPUT, KIND_PARAMETER, KIND_FLOAT_CONTROL, KIND_INT_CONTROL,
-       KIND_NONE };
+       KIND_FLOAT_SENSOR, KIND_INT_SENSOR, KIND_NONE };
 
 static int kind_of(const fmu_plant *m, unsigned int vr, int *index)
 {
@@ -549,8 +671,23 @@ static int kind_of(const fmu_plant *m, unsigned int vr, int *index)
     if (v < m->vr_parameters) { *index = (int)v - m->vr_outputs; return KIND_OUTPUT; }
     if (v < m->vr_controls) { *index = (int)v - m->vr_parameters; return KIND_PARAMETER; }
     if (v < m->vr_controls + 2) { *index = (int)v - m->vr_controls; return KIND_FLOAT_CONTROL; }
-    if (v < m->n_vars) { *index = (int)v - m->vr_controls - 2; return KIND_INT_CONTROL; }
+    if (v < m->vr_sensors) { *index = (int)v - m->vr_controls - 2; return KIND_INT_CONTROL; }
+    if (v < m->vr_sensors + SENSOR_N_FLOAT && v < m->n_vars) {
+        *index = (int)v - m->vr_sensors;
+        return KIND_FLOAT_SENSOR;
+    }
+    if (v < m->n_vars) { *index = (int)v - m->vr_sensors - SENSOR_N_FLOAT; return KIND_INT_SENSOR; }
     return KIND_NONE;
+}
+
+/* The sensor setting of a value reference's index (KIND_FLOAT_SENSOR). */
+static double *float_sensor(bm_sensor_settings *s, int i)
+{
+    double *const fields[SENSOR_N_FLOAT] = {
+        &s->speed_timeout, &s->timer_resolution, &s->pressure_low, &s->pressure_high,
+        &s->pressure_resolution, &s->sample_rate, &s->accel_noise, &s->gyro_noise,
+        &s->pressure_noise};
+    return fields[i];
 }
 
 int fmu_plant_get_float64(fmu_plant *m, const unsigned int *vr, size_t n, double *values)
@@ -563,6 +700,7 @@ int fmu_plant_get_float64(fmu_plant *m, const unsigned int *vr, size_t n, double
         case KIND_OUTPUT: values[k] = m->out[i]; break;
         case KIND_PARAMETER: values[k] = m->p[i]; break;
         case KIND_FLOAT_CONTROL: values[k] = i == 0 ? m->c.rtol : m->c.atol; break;
+        case KIND_FLOAT_SENSOR: values[k] = *float_sensor(&m->sensors, i); break;
         default: return fail(m, "getFloat64: no Float64 variable has value reference %u", vr[k]);
         }
     }
@@ -573,11 +711,33 @@ int fmu_plant_get_int32(fmu_plant *m, const unsigned int *vr, size_t n, int *val
 {
     for (size_t k = 0; k < n; k++) {
         int i;
-        if (kind_of(m, vr[k], &i) != KIND_INT_CONTROL)
+        const int kind = kind_of(m, vr[k], &i);
+        if (kind == KIND_INT_SENSOR)
+            values[k] = i == SENSOR_TEETH ? m->sensors.teeth : (int)m->sensors.seed;
+        else if (kind == KIND_INT_CONTROL)
+            values[k] = i == 0 ? m->c.substeps : i == 1 ? m->c.max_substeps : m->c.jacobian_reuse;
+        else
             return fail(m, "getInt32: no Int32 variable has value reference %u", vr[k]);
-        values[k] = i == 0 ? m->c.substeps : i == 1 ? m->c.max_substeps : m->c.jacobian_reuse;
     }
     return 0;
+}
+
+/* Why v cannot be the sensor setting i (KIND_FLOAT_SENSOR), or NULL: the
+ * limits of bm_sensor_settings_check but the range's order (checked at
+ * exitInitializationMode, both ends being set one after the other). */
+static const char *sensor_refusal(fmu_plant *m, int i, double v)
+{
+    bm_sensor_settings s = m->sensors;
+    *float_sensor(&s, i) = v;
+    s.pressure_low = 0.0;
+    s.pressure_high = 1.0;
+    if (!bm_sensor_settings_check(&s)) return NULL;
+    switch (i) {
+    case SENSOR_SAMPLE_RATE: return "must be 0 (every step) or positive, at most 1e6 Hz";
+    case SENSOR_ACCEL_NOISE: case SENSOR_GYRO_NOISE: case SENSOR_PRESSURE_NOISE:
+        return "must be at least 0 (0: no noise)";
+    default: return "must be positive";
+    }
 }
 
 /* Why v cannot become the value of variable vr now, or NULL if it can. */
@@ -604,6 +764,10 @@ static const char *refusal(fmu_plant *m, unsigned int vr, double v, char *why, s
                  m->p_start[i]);
     } else if (kind == KIND_FLOAT_CONTROL && !before_step) {
         snprintf(why, len, "%s: a step control, fixed after initialization", name);
+    } else if (kind == KIND_FLOAT_SENSOR && !before_step) {
+        snprintf(why, len, "%s: a sensor setting, fixed after initialization", name);
+    } else if (kind == KIND_FLOAT_SENSOR && sensor_refusal(m, i, v)) {
+        snprintf(why, len, "%s = %g: %s", name, v, sensor_refusal(m, i, v));
     } else if (kind == KIND_FLOAT_CONTROL && (i == 0 ? v < 0.0 : v <= 0.0)) {
         snprintf(why, len, "%s = %g: must be %s", name, v, i == 0 ? "at least 0" : "positive");
     } else {
@@ -617,7 +781,8 @@ int fmu_plant_set_float64(fmu_plant *m, const unsigned int *vr, size_t n, const 
     char why[400];
     for (size_t k = 0; k < n; k++) {  /* all or none */
         int i;
-        if (kind_of(m, vr[k], &i) == KIND_INT_CONTROL || kind_of(m, vr[k], &i) == KIND_NONE)
+        const int kind = kind_of(m, vr[k], &i);
+        if (kind == KIND_INT_CONTROL || kind == KIND_INT_SENSOR || kind == KIND_NONE)
             return fail(m, "setFloat64: no Float64 variable has value reference %u", vr[k]);
         if (refusal(m, vr[k], values[k], why, sizeof(why))) return fail(m, "%s", why);
     }
@@ -635,6 +800,7 @@ int fmu_plant_set_float64(fmu_plant *m, const unsigned int *vr, size_t n, const 
         case KIND_FLOAT_CONTROL:
             if (i == 0) m->c.rtol = values[k]; else m->c.atol = values[k];
             break;
+        case KIND_FLOAT_SENSOR: *float_sensor(&m->sensors, i) = values[k]; break;
         default: break;
         }
     }
@@ -658,18 +824,25 @@ int fmu_plant_set_int32(fmu_plant *m, const unsigned int *vr, size_t n, const in
 {
     for (size_t k = 0; k < n; k++) {
         int i;
-        if (kind_of(m, vr[k], &i) != KIND_INT_CONTROL)
+        const int kind = kind_of(m, vr[k], &i);
+        if (kind != KIND_INT_CONTROL && kind != KIND_INT_SENSOR)
             return fail(m, "setInt32: no Int32 variable has value reference %u", vr[k]);
         const char *name = m->names[vr[k]];
+        const int low = kind == KIND_INT_SENSOR && i == SENSOR_SEED ? 0 : 1;
+        const int high = kind == KIND_INT_CONTROL ? MAX_SUBSTEPS
+                         : i == SENSOR_TEETH ? BM_SENSORS_MAX_TEETH : MAX_SEED;
         if (m->mode != MODE_INSTANTIATED && m->mode != MODE_INITIALIZATION)
-            return fail(m, "%s: a step control, fixed after initialization", name);
-        if (values[k] < 1 || values[k] > MAX_SUBSTEPS)
-            return fail(m, "%s = %d: must be from 1 to %d", name, values[k], MAX_SUBSTEPS);
+            return fail(m, "%s: a %s, fixed after initialization", name,
+                        kind == KIND_INT_CONTROL ? "step control" : "sensor setting");
+        if (values[k] < low || values[k] > high)
+            return fail(m, "%s = %d: must be from %d to %d", name, values[k], low, high);
     }
     for (size_t k = 0; k < n; k++) {
         int i = 0;
-        kind_of(m, vr[k], &i);
-        if (i == 0) m->c.substeps = values[k];
+        if (kind_of(m, vr[k], &i) == KIND_INT_SENSOR) {
+            if (i == SENSOR_TEETH) m->sensors.teeth = values[k];
+            else m->sensors.seed = (uint64_t)values[k];
+        } else if (i == 0) m->c.substeps = values[k];
         else if (i == 1) m->c.max_substeps = values[k];
         else m->c.jacobian_reuse = values[k];
     }

@@ -13,9 +13,19 @@
  *   0                         time
  *   1 ... n_r                 inputs r
  *   then n_out                outputs
+ *   then n_readings           the instruments' readings (bm_sensors.h's order; 0
+ *                             without instruments, as the Whipple bicycle)
  *   then n_p                  model parameters p
  *   then 2 Float64 controls   rtol, atol
  *   then 3 Int32 controls     substeps, max_substeps, jacobian_reuse
+ *   with instruments, then 9 Float64 sensor settings (speed_timeout,
+ *   timer_resolution, pressure_low, pressure_high, pressure_resolution,
+ *   sample_rate (0: none), accel_noise, gyro_noise, pressure_noise) and
+ *   2 Int32 (teeth, seed), fixed after initialization
+ *
+ * The instruments (bm_sensors.c, the Python plant's) read a row at the end
+ * of initialization (the start) and after each doStep, with the inputs held
+ * over that step.
  *
  * All memory is allocated at instantiation; stepping and getting or setting
  * variables allocate nothing. */
