@@ -33,6 +33,19 @@ def test_braking_fmu_from_the_command_line(tmp_path, subprocess_env):
     assert sorted(os.listdir(tmp_path)) == ["plant.fmu", "unzipped"]
 
 
+def test_the_sensor_settings_from_a_file_are_the_fmus_start_values(tmp_path, subprocess_env):
+    (tmp_path / "sensors.toml").write_text("[sensors]\nteeth = 24\nsample_rate = 100\n"
+                                           "accel_noise = 0.3\nseed = 5\n")
+    out = _export(tmp_path, subprocess_env, "braking", "--sensors", "sensors.toml", "-o",
+                  "plant.fmu")
+    assert out.returncode == 0, out.stderr
+    fmu = Slave(fmpy.extract(str(tmp_path / "plant.fmu"), str(tmp_path / "unzipped")))
+    got = fmu.get("teeth", "sample_rate", "accel_noise", "seed", "gyro_noise")
+    assert got == {"teeth": 24, "sample_rate": 100.0, "accel_noise": 0.3, "seed": 5,
+                   "gyro_noise": 0.0}
+    fmu.fmu.freeInstance()
+
+
 def test_whipple_fmu_from_the_command_line(tmp_path, subprocess_env):
     out = _export(tmp_path, subprocess_env, "whipple", "--rear-crown", "0.3", "--speed", "4",
                   "-o", "bike.fmu")
@@ -61,6 +74,8 @@ def test_whipple_fmu_from_the_command_line(tmp_path, subprocess_env):
     (["braking", "--grip", "icy", "-o", "x.fmu"], "unknown grip 'icy'"),
     (["braking", "--rider", "nobody", "-o", "x.fmu"], "unknown rider"),
     (["whipple", "--params", "nofile.toml", "-o", "x.fmu"], "nofile.toml"),
+    (["whipple", "--sensors", "s.toml", "-o", "x.fmu"], "--sensors does not apply"),
+    (["braking", "--sensors", "nosensors.toml", "-o", "x.fmu"], "nosensors.toml"),
 ])
 def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, subprocess_env, args, message):
     out = _export(tmp_path, subprocess_env, *args)

@@ -2,14 +2,17 @@
 
     bikemodels export-fmu braking [--rider NAME|FILE] [--frame FILE] [--grip GRIP]
                                   [--speed KMH] [--road FILE|bump:HEIGHT,LENGTH,POSITION]
-                                  [--fmi 3|2] -o FILE
+                                  [--sensors FILE] [--fmi 3|2] -o FILE
     bikemodels export-fmu whipple [--params FILE] [--rear-crown M] [--front-crown M]
                                   [--speed M/S] [--fmi 3|2] -o FILE
 
 braking: the e-bike with a passive rider (as 'bikemodels brake': the rider,
 frame, grip and road), started rolling steadily at --speed km/h (default
 20) with the brakes released; inputs p_front, p_rear [Pa] (0 to 500 bar)
-and T_drive [N m]. whipple: the Whipple bicycle with crowned tyres (as
+and T_drive [N m]; its outputs end with the instruments' readings (as
+'bikemodels brake'), whose settings are parameters fixed after
+initialization, their start values from --sensors (a TOML [sensors] table;
+default: SensorSpec's, no sample-and-hold, no noise). whipple: the Whipple bicycle with crowned tyres (as
 'bikemodels stability': the parameter file and crown radii), started upright
 at --speed m/s (default 5); inputs T_roll, T_steer, T_R [N m].
 
@@ -28,7 +31,7 @@ from ..errors import BikemodelsError, ParameterError
 
 OPTIONS = {  # the options of each model: (flag, attribute)
     "braking": (("--rider", "rider"), ("--frame", "frame"), ("--grip", "grip"),
-                ("--road", "road")),
+                ("--road", "road"), ("--sensors", "sensors")),
     "whipple": (("--params", "params"), ("--rear-crown", "rear_crown"),
                 ("--front-crown", "front_crown")),
 }
@@ -57,6 +60,9 @@ def add_parser(subparsers):
                        help="road grip: good (default), normal, bad or worst")
     group.add_argument("--road", metavar="FILE|bump:HEIGHT,LENGTH,POSITION",
                        help="road height profile [m] (default: flat)")
+    group.add_argument("--sensors", metavar="FILE",
+                       help="instrument settings' start values, TOML [sensors] table "
+                            "(default: SensorSpec's, no sample-and-hold, no noise)")
     group = parser.add_argument_group("whipple")
     group.add_argument("--params", metavar="FILE",
                        help="parameter file: .toml, .yaml/.yml or a BicycleParameters "
@@ -91,17 +97,20 @@ def _braking(args):
     from ..braking.model import BrakingModel
     from ..braking.parameters import assemble, load_frame
     from ..braking.road import road_input
+    from ..braking.sensors import load_sensor_spec
 
     speed = 20.0 if args.speed is None else args.speed
     if not (math.isfinite(speed) and 0 < speed <= MAX_BRAKING_SPEED):
         raise ParameterError("--speed", f"must lie in (0, {MAX_BRAKING_SPEED:g}] km/h, "
                                         f"got {speed}")
     road = road_input(args.road) if args.road else None
+    sensors = load_sensor_spec(args.sensors) if args.sensors else None
     rider = _rider(args.rider or "test_rider")
     frame = load_frame(args.frame) if args.frame else None
     params = assemble(rider, frame=frame, grip=args.grip or "good",
                       fit_frame_size=frame is None)
-    return BrakingModel(params, road=road).export_fmu(args.output, args.fmi, speed=speed / 3.6)
+    return BrakingModel(params, road=road).export_fmu(args.output, args.fmi, speed=speed / 3.6,
+                                                      sensors=sensors)
 
 
 def _whipple(args):
