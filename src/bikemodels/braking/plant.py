@@ -83,8 +83,14 @@ class BrakingPlant:
         except (TypeError, ValueError) as exc:
             raise BikemodelsError(f"plant: {exc}") from None
         self._instruments = None if sensors is None else Instruments(model, sensors)
-        # q, u entries the instruments read at every step
+        # what the instruments read at every step: q, u entries, and the DAS
+        # box's acceleration rows (one entry per speed) and biases in the
+        # generated sensor output (signals.frame_accelerations)
         self._instrument_index = [model.index(name) for name in ("pitch", "theta_F", "theta_R")]
+        slots, names = model.native.output_slots("sensor"), model.coordinate_names
+        self._sensor_slots = [(slice(slots[f"row_{axis}_{names[0]}"],
+                                     slots[f"row_{axis}_{names[-1]}"] + 1), slots[f"bias_{axis}"])
+                              for axis in "xz"]
         self._readings = self._read_current()
 
     @property
@@ -186,12 +192,13 @@ class BrakingPlant:
         q, u, r, y = pl.q, pl.u, pl.r, pl.y
         x = y[len(y) - m.n_x:]
         udot, _ = m.native.accelerations(q, u, m.p, r, x)
-        sensor = m.native.evaluate_rows("sensor", q[None, :], u[None, :], m.p, x=x[None, :],
-                                        r=r[None, :])
-        acc_x, acc_z = frame_accelerations(m, sensor, udot[None, :])
+        sensor = m.native.evaluate("sensor", q, u, r, m.p, x)
+        (row_x, bias_x), (row_z, bias_z) = self._sensor_slots
         pitch, front, rear = self._instrument_index
-        return self._instruments.read_row(pl.t, q[pitch], u[pitch], acc_x[0], acc_z[0],
-                                          q[front], q[rear], u[front], u[rear], r[0], r[1])
+        return self._instruments.read_row(
+            pl.t, q[pitch], u[pitch], float(sensor[row_x] @ udot) + sensor[bias_x],
+            float(sensor[row_z] @ udot) + sensor[bias_z], q[front], q[rear], u[front],
+            u[rear], r[0], r[1])
 
     def _read_instruments(self, times, q, u, x, r) -> dict:
         """The instruments' next readings at rows of full q, u, x and the

@@ -82,7 +82,7 @@ struct fmu_plant {
     sensor_map sm;
     bm_sensor_settings sensors_start, sensors;
     bm_instruments instruments;
-    double *sensor_out, *udot;
+    double *sensor_out;  /* the generated sensor output */
 };
 
 static const char *status_text(int status)
@@ -359,8 +359,7 @@ static int read_sensors(fmu_plant *m, reader *rd)
     const char *wrong = bm_sensor_settings_check(s);
     if (wrong) return fail(m, "resources/plant.txt: the sensor setting %s is out of range", wrong);
     m->sensor_out = malloc(sizeof(double) * (size_t)size);
-    m->udot = malloc(sizeof(double) * (size_t)(m->n + 1));
-    return m->sensor_out && m->udot ? 0 : fail(m, "out of memory");
+    return m->sensor_out ? 0 : fail(m, "out of memory");
 }
 
 static int read_export(fmu_plant *m, reader *rd, const char *token)
@@ -462,37 +461,39 @@ static void compute_outputs(fmu_plant *m)
 
 /* The instruments' next row: the state now, the inputs held over the step
  * that ended now; their readings are the outputs after the n_out others. */
-static int read_instruments(fmu_plant *m)
+static void read_instruments(fmu_plant *m)
 {
-    if (!m->n_readings) return 0;
+    if (!m->n_readings) return;
     const fmu_binding *b = &fmu_model_binding;
     const sensor_map *sm = &m->sm;
     const double *q = m->P.q, *u = m->P.u, *x = states_x(m), *r = m->P.r;
-    const int status = bm_accelerations(m->w, q, u, x, r, m->p, m->udot, NULL, NULL);
-    if (status < 0) return status;
+    /* u' (all n): the workspace's from the last evaluation, which bm_fixed_step
+     * and settle() make at this state with these inputs (bm_state_derivative:
+     * the arithmetic of bm_accelerations, which the Python plant calls; again
+     * here it would cost ~4 % of a step) */
+    const double *udot = m->w->udot;
     b->functions[sm->function].fn(q, u, x, bm_full_inputs(m->w, q, u, x, r, m->p), m->p,
                                   m->sensor_out);
     const double *so = m->sensor_out;
     bm_sensor_row row = {
         .time = m->t, .pitch = q[sm->pitch], .pitch_rate = u[sm->pitch],
-        .acc_x = bm_sensor_frame_acceleration(so + sm->row_x, m->udot, m->n, so[sm->bias_x]),
-        .acc_z = bm_sensor_frame_acceleration(so + sm->row_z, m->udot, m->n, so[sm->bias_z])};
+        .acc_x = bm_sensor_frame_acceleration(so + sm->row_x, udot, m->n, so[sm->bias_x]),
+        .acc_z = bm_sensor_frame_acceleration(so + sm->row_z, udot, m->n, so[sm->bias_z])};
     for (int side = 0; side < 2; side++) {
         row.angle[side] = q[sm->angle[side]];
         row.rate[side] = u[sm->angle[side]];
         row.pressure[side] = r[sm->pressure[side]];
     }
     bm_instruments_read(&m->instruments, &row, m->out + m->n_out);
-    return 0;
 }
 
 /* The instruments started afresh with the settings now, and their first row. */
-static int start_instruments(fmu_plant *m)
+static void start_instruments(fmu_plant *m)
 {
-    if (!m->n_readings) return 0;
+    if (!m->n_readings) return;
     bm_instruments_init(&m->instruments, &m->sensors, m->p[m->sm.g], m->p[m->sm.slope],
                         m->p[m->sm.radius]);
-    return read_instruments(m);
+    read_instruments(m);
 }
 
 /* q, u, lam and the outputs at (t, y) with the parameters and inputs now. */
@@ -518,8 +519,8 @@ static int restart(fmu_plant *m)
     m->reuse.calls = 0;
     m->reuse.gamma_h = 0.0;
     m->sensors = m->sensors_start;
-    int status = settle(m);
-    if (status == 0) status = start_instruments(m);
+    const int status = settle(m);
+    if (status == 0) start_instruments(m);
     return status < 0 ? fail(m, "the exported start state does not evaluate: %s",
                              status_text(status)) : 0;
 }
@@ -583,7 +584,7 @@ void fmu_plant_free(fmu_plant *m)
     free(m->outputs); free(m->terms); free(m->used); free(m->used_offset); free(m->used_out);
     free(m->p); free(m->p_before); free(m->r_before); free(m->y); free(m->q); free(m->ydot);
     free(m->atolv); free(m->work); free(m->out); free(m->piv);
-    free(m->sensor_out); free(m->udot);
+    free(m->sensor_out);
     free(m);
 }
 
@@ -611,11 +612,11 @@ int fmu_plant_exit_initialization(fmu_plant *m)
                     m->sensors.pressure_high);
     m->reuse.max_calls = m->c.jacobian_reuse;
     m->reuse.calls = 0;
-    int status = settle(m);
-    if (status == 0) status = start_instruments(m);  /* the first row: the start */
+    const int status = settle(m);
     if (status < 0)
         return fail(m, "the start state does not evaluate with these parameters and inputs: %s",
                     status_text(status));
+    start_instruments(m);  /* their first row: the start */
     m->mode = MODE_STEP;
     return 0;
 }
@@ -639,10 +640,9 @@ int fmu_plant_do_step(fmu_plant *m, double t, double h, double *t_reached)
     }
     m->t = t + h;
     compute_outputs(m);
-    const int read = read_instruments(m);
+    read_instruments(m);
     *t_reached = m->t;
-    return read < 0 ? fail(m, "the instruments cannot read the state at t = %.17g s: %s", m->t,
-                           status_text(read)) : 0;
+    return 0;
 }
 
 int fmu_plant_terminate(fmu_plant *m)
