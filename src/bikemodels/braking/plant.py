@@ -51,10 +51,10 @@ class BrakingPlant:
 
     With ``sensors`` (a braking.sensors.SensorSpec; SensorSpec() for the
     documented defaults) the outputs end with the instruments' readings.
-    They are computed in C (braking.sensors; the FMU's instruments), with
-    the accelerations and the generated sensor output they need evaluated
-    at each step, so a plant without them (the default) steps a little
-    faster (bench/bench_sensors.py). Each row is read as
+    They are computed in C (braking.sensors: the FMU's instruments); with
+    the accelerations and the generated sensor output they need at each
+    step, a step costs 1.3-1.5x one without them (the default;
+    bench/bench_sensors.py). Each row is read as
     the instruments read it before the controller acts: the IMU's acceleration
     and the pressure sensors see the inputs held over the step that ended at
     the row (at the start: zero). The instruments remember the rows they

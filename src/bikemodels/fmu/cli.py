@@ -12,9 +12,10 @@ frame, grip and road), started rolling steadily at --speed km/h (default
 and T_drive [N m]; its outputs end with the instruments' readings (as
 'bikemodels brake'), whose settings are parameters fixed after
 initialization, their start values from --sensors (a TOML [sensors] table;
-default: SensorSpec's, no sample-and-hold, no noise). whipple: the Whipple bicycle with crowned tyres (as
-'bikemodels stability': the parameter file and crown radii), started upright
-at --speed m/s (default 5); inputs T_roll, T_steer, T_R [N m].
+default: SensorSpec's, no sample-and-hold, no noise). whipple: the Whipple
+bicycle with crowned tyres (as 'bikemodels stability': the parameter file
+and crown radii), started upright at --speed m/s (default 5); inputs
+T_roll, T_steer, T_R [N m].
 
 One doStep(h) is one fixed step of the plant (ROS2 with step control, the
 inputs held over the step); the start state is solved at export. --fmi: FMI
