@@ -94,6 +94,7 @@ def test_the_settings_are_fixed_parameters_starting_at_the_exported_spec(models,
         assert (x.causality, x.variability) == ("parameter", "fixed"), name
         assert float(x.start) == start, name
         assert x.unit == fmi_unit(SETTINGS[name][0]), name
+        assert x.description.startswith(SETTINGS[name][1]), name
     assert float(v["sample_rate"].start) == float(v["accel_noise"].start) == 0.0  # off
     for name, unit in READINGS.items():
         assert (v[name].causality, v[name].unit) == ("output", fmi_unit(unit))

@@ -89,7 +89,8 @@ def _sensors(model: BrakingModel, spec: SensorSpec) -> Sensors:
         unit, text = SETTINGS[name]
         low, high = _SETTING_BOUNDS.get(name, (None, None))
         value = float(start[name]) if kind == "Float64" else int(start[name])
-        return name, kind, unit, text, value, low, high
+        note = "sensor setting, fixed after initialization (the instruments remember the run)"
+        return name, kind, unit, f"{text} ({note})", value, low, high
 
     return Sensors(
         function="sensor",
