@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 from packaging.requirements import Requirement
 
+from bikemodels.braking.sensors import SensorSpec
 from tests.fmu.conftest import DT, SPEED
 from tests.fmu.test_runs import plant_outputs, ramp
 
@@ -79,7 +80,7 @@ def test_fmpy_alone_steps_the_fmu_as_the_plant(models, exported, fresh_python, t
     assert result.returncode == 0, result.stderr
     out = np.load(tmp_path / "out.npz")
     names, values = list(out["names"]), out["values"]
-    plant = models["lockup"].plant(SPEED)
+    plant = models["lockup"].plant(SPEED, sensors=SensorSpec())  # the FMU's default instruments
     rows = [plant.step(DT, p_front=p) for p in pressures]
     assert set(names) == set(plant_outputs(rows[0]))
     for j, name in enumerate(names):

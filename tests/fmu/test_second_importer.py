@@ -23,6 +23,7 @@ from libcosimpy.CosimManipulator import CosimManipulator
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
 
+from bikemodels.braking.sensors import SensorSpec
 from tests.fmu.conftest import DT, SPEED
 from tests.fmu.test_runs import plant_outputs, ramp
 
@@ -39,7 +40,7 @@ def assert_same(importer_rows, plant_rows, names):
 
 def test_ecospy_fmi3_lockup_equals_the_plant(models, exported):
     path, _ = exported("lockup", 3)
-    plant = models["lockup"].plant(SPEED)
+    plant = models["lockup"].plant(SPEED, sensors=SensorSpec())  # the FMU's default instruments
     names = plant_outputs(plant.outputs())
     structure = EcosSimulationStructure()
     structure.add_model("plant", str(path))
@@ -68,7 +69,7 @@ def libcosim_step(k, step):
 def test_libcosimpy_fmi2_lockup_equals_the_plant(models, exported):
     log_output_level(CosimLogLevel.WARNING)  # not the FMI Library's parse trace
     path, _ = exported("lockup", 2)
-    plant = models["lockup"].plant(SPEED)
+    plant = models["lockup"].plant(SPEED, sensors=SensorSpec())  # the FMU's default instruments
     names = plant_outputs(plant.outputs())
     step = round(DT * NANOSECONDS)
     execution = CosimExecution.from_step_size(step_size=step)
