@@ -4,11 +4,13 @@ Built from the checkout: the compiled package is imported (the API reference
 reads its docstrings, the CLI reference its argparse parser), so the package
 must be installed or on PYTHONPATH.
 """
+import sys
 from pathlib import Path
 
 import bikemodels
 
 DOCS = Path(__file__).parent
+sys.path.insert(0, str(DOCS))  # gallery_figures, the gallery's scraper of figure files
 # `make bench` writes the current figures here; the benchmarks page includes
 # them when present (a generated file, never committed).
 BENCH_RESULTS = DOCS / "_generated" / "benchmarks.md"
@@ -26,9 +28,25 @@ extensions = [
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
     "sphinxarg.ext",
+    "sphinx_gallery.gen_gallery",
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 exclude_patterns = ["_build", "_generated", "Thumbs.db", ".DS_Store"]
+
+# The gallery: every examples/*.py runs in each build (a few seconds each),
+# its output and figures under it, into gallery/ (generated, not committed).
+# abs_controller.py is the C controller's ctypes side, a module the tests,
+# the bench and the examples load, not an example.
+sphinx_gallery_conf = {
+    "examples_dirs": "../examples",
+    "gallery_dirs": "gallery",
+    "filename_pattern": r"\.py$",
+    "ignore_pattern": r"^abs_controller\.py$",
+    "image_scrapers": ("matplotlib", "gallery_figures.written_figures"),
+    "abort_on_example_error": True,
+    "write_computation_times": False,
+    "download_all_examples": False,
+}
 myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
 
