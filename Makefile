@@ -8,7 +8,7 @@ SOURCES := pyproject.toml setup.py $(shell find src generated -type f \
 	\( -name '*.py' -o -name '*.pyx' -o -name '*.pxi' -o -name '*.c' -o -name '*.h' \
 	-o -name '*.json' -o -name '*.tir' -o -name '*.toml' -o -name '*.yaml' -o -name '*.yml' -o -name '*.txt' -o -name '*.csv' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: setup install test test-slow demo generate bench docs docs-check clean sundials
+.PHONY: setup install test test-slow demo generate bench docs docs-check clean sundials chromium
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -33,8 +33,9 @@ $(VENV)/.installed: $(BIN)/python $(SOURCES) | sundials
 # Tests run against the installed package (the src layout keeps the
 # uncompiled tree off sys.path); the slowest 15 are listed. Symbolic
 # re-derivations and FMU rebuilds are marked slow: `make test-slow` (CI runs it once).
+# tests/docs open the built site in a browser: `make docs-check` runs them.
 test: install
-	$(BIN)/pytest tests -q -m "not slow" --durations=15
+	$(BIN)/pytest tests -q -m "not slow" --ignore=tests/docs --durations=15
 
 test-slow: install
 	$(BIN)/pytest tests -q -m slow --durations=5
@@ -66,9 +67,19 @@ docs: $(VENV)/.docs-installed
 	$(BIN)/python -m sphinx -b html -W --keep-going docs docs/_build/html
 	@echo "site: docs/_build/html/index.html"
 
-# Every internal link and image of the built site resolves (not part of `make test`).
-docs-check: docs
+# Headless Chromium for tests/docs: Debian's chromium and chromium-driver via
+# apt-get (root, or sudo); elsewhere put chromium and chromedriver on PATH.
+chromium:
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
+		SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+		$$SUDO apt-get update -q && $$SUDO apt-get install -y -q chromium chromium-driver; }
+
+# Every internal link and image of the built site resolves, read from the
+# HTML and then as headless Chromium loads each page (tests/docs; the index's
+# screenshot: docs/_build/screenshot-index.png). Not part of `make test`.
+docs-check: docs | chromium
 	$(BIN)/python docs/check_site.py docs/_build/html
+	$(BIN)/pytest tests/docs -q
 
 clean:
-	rm -rf build out $(VENV) *.egg-info docs/_build
+	rm -rf build out $(VENV) *.egg-info docs/_build docs/gallery
