@@ -73,6 +73,11 @@ def _benchmark_results(app, docname, source):
     source[0] = source[0].replace(BENCH_MARKER, text)
 
 
+def _reread_benchmarks(app, env, added, changed, removed):
+    """The benchmarks page is read again in every build: `make bench` may have written its results since."""
+    return ["benchmarks"]
+
+
 def _plain_bars(app, what, name, obj, options, lines):
     """Docstrings write |x| for an absolute value; reST would read a substitution."""
     for i, line in enumerate(lines):
@@ -83,4 +88,5 @@ def _plain_bars(app, what, name, obj, options, lines):
 
 def setup(app):
     app.connect("source-read", _benchmark_results)
+    app.connect("env-get-outdated", _reread_benchmarks)
     app.connect("autodoc-process-docstring", _plain_bars)
