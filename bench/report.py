@@ -36,11 +36,11 @@ def _fence(text):
 
 def markdown(runs, machine, when):
     """The page: a summary table of ``runs``, then each script's output."""
-    lines = [f"Measured by `make bench` on {when}. {machine.splitlines()[0] if machine else ''}",
-             "", "| script | wall time [s] | result |", "|---|---:|---|"]
-    lines += [f"| [`{r.name}`](#{_anchor(r.name)}) | {r.seconds:.1f} | {r.result} |" for r in runs]
+    lines = [f"Measured by `make bench` on {when}" + (", on this machine:" if machine else ".")]
     if machine:
         lines += ["", _fence(machine) + "text", machine, _fence(machine)]
+    lines += ["", "| script | wall time [s] | result |", "|---|---:|---|"]
+    lines += [f"| [`{r.name}`](#{_anchor(r.name)}) | {r.seconds:.1f} | {r.result} |" for r in runs]
     for r in runs:
         fence = _fence(r.output)
         lines += ["", f"### {r.name}", "", fence + "text", r.output.rstrip("\n"), fence]

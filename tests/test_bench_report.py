@@ -17,7 +17,8 @@ MACHINE = "machine: nproc = 2, CPU = made-up\nversions: python 3.11"
 
 def test_the_page_has_a_summary_row_per_script_and_each_output_verbatim():
     page = markdown(RUNS, MACHINE, "2026-12-21 15:00 UTC")
-    assert page.startswith("Measured by `make bench` on 2026-12-21 15:00 UTC. machine: nproc = 2")
+    assert page.startswith("Measured by `make bench` on 2026-12-21 15:00 UTC, on this machine:\n\n"
+                           "```text\nmachine: nproc = 2, CPU = made-up\nversions: python 3.11\n```\n")
     assert "| [`bench_rhs.py`](#bench_rhspy) | 12.3 | ok |" in page
     assert "| [`bench_tyre.py`](#bench_tyrepy) | 0.5 | FAILED (exit 1) |" in page
     # each output in a code block, as printed (its aligned columns intact)
