@@ -29,7 +29,27 @@ MAX_GRID_POINTS = 5_000_000
 
 # -- optimize: NAME=LO:HI bounds -------------------------------------------
 def parse_bounds(vary) -> dict:
-    """{'rcR': (lo, hi)} from a mapping or 'NAME=LO:HI' strings."""
+    """The optimiser's box from a mapping or ``NAME=LO:HI`` strings.
+
+    Parameters
+    ----------
+    vary : dict or str or iterable of str
+        ``{'rcR': (lo, hi)}`` or strings such as ``'rcR=0:0.3'`` (the command
+        line's ``--vary``); bounds in the parameter's SI unit.
+
+    Returns
+    -------
+    dict
+        ``{name: (lo, hi)}`` with finite lo < hi.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming an unknown or twice-varied parameter, or bounds that are not two
+        finite numbers with lo < hi.
+    ~bikemodels.errors.BikemodelsError
+        If nothing is varied or a string is not ``NAME=LO:HI``.
+    """
     out = {}
     items = vary.items() if isinstance(vary, dict) else (_split_bounds(v) for v in _specs(vary))
     for name, bounds in items:
@@ -77,7 +97,31 @@ def _split_bounds(text):
 
 # -- sweep: NAME=LO:HI:N grid axes -----------------------------------------
 def parse_axes(specs, base: WhippleParameters) -> dict:
-    """{'rcR': values} from 'NAME=LO:HI:N' strings or a mapping of arrays, checked."""
+    """The sweep's grid axes from ``NAME=LO:HI:N`` strings or a mapping of arrays,
+    checked on the whole box (:func:`check_box`).
+
+    Parameters
+    ----------
+    specs : dict or str or iterable of str
+        ``{'rcR': values}`` or strings such as ``'rcR=0:0.3:31'`` (N evenly
+        spaced values from LO to HI, in the parameter's SI unit).
+    base : ~bikemodels.whipple.parameters.WhippleParameters
+        The bicycle the varied parameters replace values of.
+
+    Returns
+    -------
+    dict
+        ``{name: numpy.ndarray of values}``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming the ``--vary`` entry: an unknown or twice-varied parameter, a
+        malformed string, values that are not finite numbers, or a grid of more
+        than :data:`MAX_GRID_POINTS` points.
+    ~bikemodels.errors.ParameterError
+        If the box reaches an ill-defined model (see :func:`check_box`).
+    """
     axes = {}
     if not isinstance(base, WhippleParameters):
         raise BikemodelsError(f"parameters must be WhippleParameters, got "
@@ -130,7 +174,18 @@ def _split_axis(text):
 
 
 def grid_points(axes: dict) -> np.ndarray:
-    """Every combination of the axes' values, (n, len(axes)), the last axis fastest."""
+    """Every combination of the axes' values.
+
+    Parameters
+    ----------
+    axes : dict
+        ``{name: values}`` as from :func:`parse_axes`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, len(axes)), one point per row, the last axis varying fastest.
+    """
     return np.array(list(itertools.product(*axes.values())), dtype=float).reshape(-1, len(axes))
 
 
@@ -141,7 +196,23 @@ def check_box(base: WhippleParameters, bounds: dict):
     Every validity rule of a parameter set (positive masses and radii,
     physical inertia, crown radius <= 100 x wheel radius, |lam| < pi/2) is a
     convex condition in the parameters, so it holds on the whole box iff it
-    holds at every corner.
+    holds at every corner; all 2^n corners are checked. A base set whose
+    inertias are rigid-body ones keeps the strict triangle inequality on the
+    whole box.
+
+    Parameters
+    ----------
+    base : ~bikemodels.whipple.parameters.WhippleParameters
+        The bicycle.
+    bounds : dict
+        ``{name: (lo, hi)}`` (SI units).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If more than :data:`MAX_VARIED` parameters are varied.
+    ~bikemodels.errors.ParameterError
+        Naming the parameter and the corner where the model is ill-defined.
     """
     names = list(bounds)
     if len(names) > MAX_VARIED:
@@ -167,11 +238,26 @@ _BATCH = {}  # the casadi Function, built once per process
 
 
 def linear_matrices_batch(base: WhippleParameters, names, points):
-    """M, C1, K0, K2 as (n, 2, 2) arrays at every point (the box already validated).
+    """M, C1, K0, K2 of Meijaard et al. (2007) at many points of a validated box.
 
     With casadi: the generated ``linear`` program and its reduction as one
     casadi Function, evaluated over all points in one ``map`` call (~20 us a
     point); without: ``Whipple.linear_matrices`` point by point (~0.5 ms).
+
+    Parameters
+    ----------
+    base : ~bikemodels.whipple.parameters.WhippleParameters
+        The bicycle the varied parameters replace values of.
+    names : sequence of str
+        The varied parameters, in the columns' order.
+    points : numpy.ndarray
+        Shape (n, len(names)), values in SI units (e.g. from
+        :func:`grid_points`); the box must have passed :func:`check_box`.
+
+    Returns
+    -------
+    M, C1, K0, K2 : numpy.ndarray
+        Each of shape (n, 2, 2) (kg m^2, kg m, kg m, kg).
     """
     try:
         import casadi  # noqa: F401

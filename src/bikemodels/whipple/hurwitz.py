@@ -76,7 +76,23 @@ class Polynomials:
 
 
 def polynomials(M, C1, K0, K2, g) -> Polynomials:
-    """Coefficients of a_i(v) and Delta3(v) / v^2 in powers of w = v^2."""
+    """Coefficients of a_i(v) and Delta3(v) / v^2 in powers of w = v^2 (see the
+    module docstring).
+
+    Parameters
+    ----------
+    M, C1, K0, K2 : array_like or casadi matrix
+        The Meijaard et al. (2007) matrices (kg m^2, kg m, kg m, kg), 2 x 2 or
+        with leading batch dimensions ``(..., 2, 2)``.
+    g : float
+        Gravitational acceleration [m/s^2].
+
+    Returns
+    -------
+    Polynomials
+        Plain arithmetic of the entries: floats, arrays of the batch shape, or
+        casadi expressions.
+    """
     if isinstance(M, np.ndarray) or not hasattr(M, "shape"):
         M, C1, K0, K2 = (np.asarray(X, dtype=float) for X in (M, C1, K0, K2))
     a4 = _det(M)
@@ -91,21 +107,61 @@ def polynomials(M, C1, K0, K2, g) -> Polynomials:
 
 
 def coefficients(P: Polynomials, v):
-    """[a0, a1, a2, a3, a4] of the characteristic polynomial at speed v."""
+    """The characteristic polynomial's coefficients at one speed.
+
+    Parameters
+    ----------
+    P : Polynomials
+        From :func:`polynomials`.
+    v : float or array_like or casadi expression
+        Forward speed [m/s].
+
+    Returns
+    -------
+    list
+        [a0, a1, a2, a3, a4] of a4 s^4 + ... + a0 (s in 1/s).
+    """
     w = v * v
     return [P.k0 + w * (P.k1 + w * P.k2), v * (P.c10 + w * P.c11), P.c20 + w * P.c21,
             v * P.c3, P.a4 + 0 * v]
 
 
 def hurwitz_conditions(a):
-    """[a0, a1, a2, a3, Delta3] of coefficients [a0..a4] (a4 > 0): all > 0 iff stable."""
+    """The Lienard-Chipart conditions of a quartic with a4 > 0.
+
+    Parameters
+    ----------
+    a : sequence
+        Coefficients [a0, a1, a2, a3, a4].
+
+    Returns
+    -------
+    list
+        [a0, a1, a2, a3, Delta3]: all positive iff every root has a negative
+        real part (asymptotically stable).
+    """
     a0, a1, a2, a3, a4 = a
     return [a0, a1, a2, a3, a3 * a2 * a1 - a4 * a1 * a1 - a3 * a3 * a0]
 
 
 def shifted(a, sigma):
-    """Coefficients of p(z - sigma): its roots are those of p plus sigma, so
-    p(z - sigma) is Hurwitz iff every root of p has real part < -sigma."""
+    """Coefficients of p(z - sigma).
+
+    Its roots are those of p plus sigma, so p(z - sigma) is Hurwitz iff every
+    root of p has real part < -sigma (a stability margin).
+
+    Parameters
+    ----------
+    a : sequence
+        Coefficients [a0, a1, a2, a3, a4] of p.
+    sigma : float or casadi expression
+        The shift [1/s].
+
+    Returns
+    -------
+    list
+        The five shifted coefficients, lowest power first.
+    """
     a0, a1, a2, a3, a4 = a
     s = sigma
     return [a0 - a1 * s + a2 * s * s - a3 * s ** 3 + a4 * s ** 4,
@@ -120,14 +176,37 @@ def _sqrt(x):
 
 
 def weave_speed_squared(P: Polynomials):
-    """w where Delta3 / v^2 goes from negative to positive (the weave pair
-    becomes stable). NaN (numpy) where there is no such real root."""
+    """The weave speed squared: the w = v^2 where Delta3 / v^2 goes from negative
+    to positive (the weave pair becomes stable; Meijaard et al. 2007).
+
+    Parameters
+    ----------
+    P : Polynomials
+        From :func:`polynomials`.
+
+    Returns
+    -------
+    float or numpy.ndarray or casadi expression
+        w [m^2/s^2]; NaN (numpy) where there is no such real root.
+    """
     disc = P.d1 * P.d1 - 4 * P.d2 * P.d0
     return 2 * P.d0 / (-P.d1 - _sqrt(disc))
 
 
 def capsize_speed_squared(P: Polynomials):
-    """w where a0 goes from positive to negative (a real root turns unstable)."""
+    """The capsize speed squared: the w = v^2 where a0 goes from positive to
+    negative (a real root turns unstable; Meijaard et al. 2007).
+
+    Parameters
+    ----------
+    P : Polynomials
+        From :func:`polynomials`.
+
+    Returns
+    -------
+    float or numpy.ndarray or casadi expression
+        w [m^2/s^2]; NaN (numpy) where there is no such real root.
+    """
     disc = P.k1 * P.k1 - 4 * P.k2 * P.k0
     return 2 * P.k0 / (-P.k1 + _sqrt(disc))
 
@@ -137,24 +216,72 @@ def capsize_speed_squared(P: Polynomials):
 # ---------------------------------------------------------------------------
 
 def stable_ranges(M, C1, K0, K2, g, v_min=0.0, v_max=10.0):
-    """[(lo, hi), ...] within [v_min, v_max] (v_min >= 0) where every root has
-    a negative real part, from the exact sign changes of the Hurwitz conditions:
-    their zeros are roots of quadratics in w = v^2, and between two of them
-    the sign of every condition is that at the midpoint."""
+    """The self-stable speed ranges, exactly.
+
+    Every root has a negative real part within the returned ranges. They come
+    from the exact sign changes of the Hurwitz conditions: their zeros are
+    roots of quadratics in w = v^2, and between two of them the sign of every
+    condition is that at the midpoint.
+
+    Parameters
+    ----------
+    M, C1, K0, K2 : array_like or casadi matrix
+        The Meijaard et al. (2007) matrices (kg m^2, kg m, kg m, kg), 2 x 2 or
+        with leading batch dimensions ``(..., 2, 2)``.
+    g : float
+        Gravitational acceleration [m/s^2].
+    v_min, v_max : float, optional
+        The speed interval searched [m/s], 0 <= v_min <= v_max.
+
+    Returns
+    -------
+    list of tuple
+        [(lo, hi), ...] [m/s], increasing; empty if none.
+    """
     M, C1, K0, K2 = (np.asarray(X, dtype=float)[None] for X in (M, C1, K0, K2))
     return stable_ranges_batch(M, C1, K0, K2, g, v_min, v_max)[0]
 
 
 def weave_frequency_squared(P: Polynomials, w):
-    """omega^2 = a1 / a3 at w: where p has the factor s^2 + c (Delta3 = 0), c =
-    a1 / a3. c > 0 is a complex pair +-i omega on the imaginary axis (a weave
-    crossing); c < 0 is two opposite real roots (not a crossing)."""
+    """omega^2 = a1 / a3 where Delta3 = 0.
+
+    There p has the factor s^2 + c with c = a1 / a3: c > 0 is a complex pair
+    +-i omega on the imaginary axis (a weave crossing); c < 0 is two opposite
+    real roots (not a crossing).
+
+    Parameters
+    ----------
+    P : Polynomials
+        From :func:`polynomials`.
+    w : float or array_like
+        Speed squared [m^2/s^2] at a zero of Delta3.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        omega^2 [1/s^2].
+    """
     return (P.c10 + P.c11 * w) / P.c3
 
 
 def capsize_cubic_discriminant(P: Polynomials, w):
-    """Discriminant of p(s) / s where a0 = 0: negative iff the other three roots
-    are one real and a complex pair (the weave), so the root at zero is the capsize root."""
+    """Discriminant of p(s) / s where a0 = 0.
+
+    Negative iff the other three roots are one real root and a complex pair
+    (the weave), so the root at zero is the capsize root.
+
+    Parameters
+    ----------
+    P : Polynomials
+        From :func:`polynomials`.
+    w : float or array_like
+        Speed squared [m^2/s^2] at a zero of a0.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The discriminant, scaled by powers of w (only its sign matters).
+    """
     v2 = w
     a, b, c, d = P.a4, P.c3, P.c20 + P.c21 * v2, P.c10 + P.c11 * v2
     # b and d carry a factor v each: scale by v^2 = w consistently (b^2, b d, d^2)
@@ -163,8 +290,8 @@ def capsize_cubic_discriminant(P: Polynomials, w):
 
 
 def critical_speeds(M, C1, K0, K2, g, v_max=np.inf):
-    """(weave_speed, capsize_speed) in (0, v_max] from the Hurwitz polynomials
-    (NaN where there is none), vectorised over leading batch dimensions.
+    """Weave and capsize speeds from the Hurwitz polynomials, vectorised over
+    leading batch dimensions.
 
     Weave speed: the zero of Delta3 where it turns positive with a complex
     pair on the imaginary axis there (:func:`weave_frequency_squared` > 0;
@@ -172,11 +299,28 @@ def critical_speeds(M, C1, K0, K2, g, v_max=np.inf):
     the zero of a0 where it turns negative while the other roots hold a
     complex pair (:func:`capsize_cubic_discriminant` < 0), so the real root
     crossing zero upwards is the capsize root. These are the
-    ``bikemodels stability`` speeds wherever the weave is a complex pair at
-    its crossing; on bicycles without a self-stable range whose weave roots
-    are still real where they cross zero (large front crowns) the eigenvalue
-    route calls that crossing the weave's and this route reports neither.
-    Stable ranges (:func:`stable_ranges`) agree in every case.
+    ``bikemodels stability`` speeds (Meijaard et al. 2007 definitions)
+    wherever the weave is a complex pair at its crossing; on bicycles without
+    a self-stable range whose weave roots are still real where they cross
+    zero (large front crowns) the eigenvalue route calls that crossing the
+    weave's and this route reports neither. Stable ranges
+    (:func:`stable_ranges`) agree in every case.
+
+    Parameters
+    ----------
+    M, C1, K0, K2 : array_like or casadi matrix
+        The Meijaard et al. (2007) matrices (kg m^2, kg m, kg m, kg), 2 x 2 or
+        with leading batch dimensions ``(..., 2, 2)``.
+    g : float
+        Gravitational acceleration [m/s^2].
+    v_max : float, optional
+        Highest speed reported [m/s].
+
+    Returns
+    -------
+    weave_speed, capsize_speed : float or None, or numpy.ndarray
+        Speeds [m/s] in (0, v_max]; for one model None where there is none,
+        for a batch arrays with NaN there.
     """
     P = polynomials(M, C1, K0, K2, g)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -207,7 +351,22 @@ def _quadratic_roots(c0, c1, c2):
 
 
 def stable_ranges_batch(M, C1, K0, K2, g, v_min=0.0, v_max=10.0):
-    """:func:`stable_ranges` for a batch of models (M etc. ``(n, 2, 2)``): a list of lists."""
+    """:func:`stable_ranges` for a batch of models.
+
+    Parameters
+    ----------
+    M, C1, K0, K2 : array_like or casadi matrix
+        The Meijaard et al. (2007) matrices (kg m^2, kg m, kg m, kg), of shape (n, 2, 2).
+    g : float
+        Gravitational acceleration [m/s^2].
+    v_min, v_max : float, optional
+        The speed interval searched [m/s], 0 <= v_min <= v_max.
+
+    Returns
+    -------
+    list of list of tuple
+        The ranges [(lo, hi), ...] [m/s] of each model.
+    """
     P = polynomials(M, C1, K0, K2, g)
     n = np.shape(P.a4)[0]
     zero = np.zeros(n)

@@ -25,7 +25,25 @@ from .parameters import WhippleParameters
 
 @dataclass(frozen=True)
 class LinearMatrices:
-    """Meijaard et al. 2007 form: M q'' + v C1 q' + (g K0 + v^2 K2) q = f, q = [roll, steer]."""
+    """Meijaard et al. (2007) linear equations about upright straight running.
+
+    M q'' + v C1 q' + (g K0 + v^2 K2) q = f, with q = [roll, steer] [rad], v the
+    forward speed [m/s] and f the applied roll and steer torques [N m] (eq. 1 of
+    Meijaard et al. 2007, whose axes and signs these follow).
+
+    Attributes
+    ----------
+    M : numpy.ndarray
+        2 x 2 mass matrix [kg m^2].
+    C1 : numpy.ndarray
+        2 x 2 damping-like matrix per unit speed [kg m].
+    K0 : numpy.ndarray
+        2 x 2 stiffness per unit gravity [kg m].
+    K2 : numpy.ndarray
+        2 x 2 stiffness per unit speed squared [kg].
+    g : float
+        Gravitational acceleration [m/s^2] the matrices were computed with.
+    """
 
     M: np.ndarray
     C1: np.ndarray
@@ -34,12 +52,36 @@ class LinearMatrices:
     g: float
 
     def state_matrix(self, speed: float) -> np.ndarray:
-        """A of x' = A x for x = [roll, steer, roll rate, steer rate]."""
+        """The state matrix A of x' = A x at one forward speed.
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed v [m/s].
+
+        Returns
+        -------
+        numpy.ndarray
+            4 x 4 matrix for x = [roll, steer, roll rate, steer rate] (rad, rad/s).
+
+        Raises
+        ------
+        numpy.linalg.LinAlgError
+            If M is singular (not for a physical parameter set).
+        """
         K = self.g * self.K0 + speed ** 2 * self.K2
         Minv = np.linalg.inv(self.M)
         return np.block([[np.zeros((2, 2)), np.eye(2)], [-Minv @ K, -speed * Minv @ self.C1]])
 
     def to_dict(self):
+        """The matrices as nested lists (JSON-ready).
+
+        Returns
+        -------
+        dict
+            Keys ``M``, ``C1``, ``K0``, ``K2`` (lists of rows) and ``g`` (float), in
+            the units of the attributes.
+        """
         return {"M": self.M.tolist(), "C1": self.C1.tolist(), "K0": self.K0.tolist(),
                 "K2": self.K2.tolist(), "g": self.g}
 
@@ -67,7 +109,36 @@ def _check_roll(roll, limit, what):
 
 
 class Whipple:
-    """One parameter set of the model, with its native solver."""
+    """One parameter set of the Whipple bicycle with toroidal tyres, with its
+    compiled solver.
+
+    Parameters
+    ----------
+    parameters : WhippleParameters or dict, optional
+        The bicycle; a dict is read with :meth:`WhippleParameters.from_dict`
+        (SI units, Meijaard et al. 2007 names). Default: the Meijaard et al.
+        (2007) benchmark with knife-edge tyres.
+
+    Attributes
+    ----------
+    parameters : WhippleParameters
+        The parameter set.
+    coordinate_names : list of str
+        The generated model's coordinates (m and rad).
+    speed_names : list of str
+        The generated model's speeds: the rates of the coordinates.
+    state_names : list of str
+        The reduced state integrated in simulations: independent coordinates,
+        then independent speeds.
+
+    Raises
+    ------
+    bikemodels.errors.ParameterError
+        If a parameter is missing, not finite or outside its physical range.
+    bikemodels.errors.BikemodelsError
+        If the compiled model's parameter order differs from the package's
+        (a stale build).
+    """
 
     def __init__(self, parameters: WhippleParameters | dict | None = None):
         if parameters is None:
@@ -90,7 +161,25 @@ class Whipple:
                             + [self.speed_names[i] for i in self._ind_u])
 
     def with_crowns(self, rear: float | None = None, front: float | None = None) -> "Whipple":
-        """The same bicycle with other tyre crown radii [m]."""
+        """The same bicycle with other tyre crown radii.
+
+        Parameters
+        ----------
+        rear, front : float, optional
+            Crown (tyre cross-section) radius of the rear and front tyre [m], 0 for
+            a knife edge; None keeps the current value.
+
+        Returns
+        -------
+        Whipple
+            A new model; this one is unchanged.
+
+        Raises
+        ------
+        bikemodels.errors.ParameterError
+            If a radius is not finite or outside [0, 100 x its wheel radius]
+            (above the wheel radius the tyre is a barrel-shaped roller).
+        """
         return Whipple(self.parameters.with_crowns(rear=rear, front=front))
 
     def _index(self, name):
@@ -98,7 +187,25 @@ class Whipple:
 
     # -- linear analysis -------------------------------------------------
     def reduced_linear_system(self, speed: float):
-        """All independent coordinates and speeds, linearised at ``speed`` (exact)."""
+        """All independent coordinates and speeds linearised about upright straight
+        running at one speed (exact derivatives of the generated equations).
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed [m/s].
+
+        Returns
+        -------
+        bikemodels.linearize.ReducedLinearSystem
+            Mass, damping and stiffness of the independent speeds and coordinates
+            (see :func:`bikemodels.linearize.reduce_linear`).
+
+        Raises
+        ------
+        bikemodels.errors.BikemodelsError
+            If ``speed`` is not finite.
+        """
         if not np.isfinite(speed):
             raise BikemodelsError(f"speed must be finite, got {speed}")
         raw = self.native.evaluate("linear", u=[float(speed)], p=self.p)
@@ -108,8 +215,13 @@ class Whipple:
         """M, C1, K0, K2 about upright straight running, for any crown radii.
 
         The equations are exactly polynomial in the speed (C linear, K
-        quadratic), so two exact linearisations (v = 0 and v = 1) separate
+        quadratic), so two exact linearisations (v = 0 and v = 1 m/s) separate
         the terms without approximation.
+
+        Returns
+        -------
+        LinearMatrices
+            The Meijaard et al. (2007) matrices of q = [roll, steer].
         """
         roll, steer = self._index("roll"), self._index("steer")
         lat_u = [self._ind_u.index(roll), self._ind_u.index(steer)]
@@ -126,10 +238,26 @@ class Whipple:
         return LinearMatrices(M=M, C1=C_at_1, K0=K_at_0 / g, K2=K_at_1 - K_at_0, g=g)
 
     def stability(self, speeds=None):
-        """Eigenvalues, labelled modes, weave/capsize speeds and stable ranges.
+        """Eigenvalues, labelled modes, weave and capsize speeds and self-stable ranges.
 
-        See :func:`bikemodels.whipple.stability.analyse`; ``speeds`` defaults to
-        0-10 m/s in 1 cm/s steps.
+        See :func:`bikemodels.whipple.stability.analyse`.
+
+        Parameters
+        ----------
+        speeds : array_like, optional
+            Forward speeds [m/s], increasing; default 0-10 m/s in 1 cm/s steps.
+
+        Returns
+        -------
+        bikemodels.whipple.stability.StabilityResult
+            Eigenvalues [1/s] per speed, the mode of each, the weave and capsize
+            speeds [m/s] (Meijaard et al. 2007 definitions) and the stable ranges.
+
+        Raises
+        ------
+        bikemodels.errors.ParameterError
+            If ``speeds`` is empty, not strictly increasing, too many or beyond
+            +-100 m/s.
         """
         from . import stability  # here, not at the top: it loads scipy.optimize
 
@@ -139,10 +267,33 @@ class Whipple:
     # -- nonlinear model -------------------------------------------------
     def upright_state(self, speed: float, roll: float = 0.0, steer: float = 0.0,
                       roll_rate: float = 0.0, steer_rate: float = 0.0):
-        """A consistent full state (q, u) near upright running at ``speed`` [m/s].
+        """A consistent full state (q, u) near upright running.
 
-        ``speed`` sets the rear wheel rate to -speed / rR (forward rolling).
-        ``roll`` must lie within +-ROLL_LIMIT (1.4 rad).
+        The coordinates are projected onto the holonomic (contact) constraint and
+        the dependent speeds solved from the nonholonomic ones, so the state can
+        start a simulation.
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed [m/s]; sets the rear wheel rate to -speed / rR (forward
+            rolling).
+        roll, steer : float, optional
+            Initial roll and steer angles [rad]; ``roll`` within +-ROLL_LIMIT
+            (1.4 rad).
+        roll_rate, steer_rate : float, optional
+            Initial roll and steer rates [rad/s].
+
+        Returns
+        -------
+        q, u : numpy.ndarray
+            Coordinates (``coordinate_names``; m and rad) and speeds
+            (``speed_names``; m/s and rad/s).
+
+        Raises
+        ------
+        bikemodels.errors.ParameterError
+            Naming the argument that is not finite, or ``roll`` outside +-1.4 rad.
         """
         _check_roll(roll, ROLL_LIMIT, "the initial roll angle")
         for name, value in (("speed", speed), ("steer", steer), ("roll_rate", roll_rate),
@@ -159,39 +310,97 @@ class Whipple:
         return q, u
 
     def reduced_state(self, q, u):
-        """[independent coordinates, independent speeds] of a full state."""
+        """The reduced state of a full state.
+
+        Parameters
+        ----------
+        q, u : array_like
+            Coordinates and speeds in ``coordinate_names`` / ``speed_names`` order.
+
+        Returns
+        -------
+        numpy.ndarray
+            [independent coordinates, independent speeds] (``state_names``).
+        """
         return np.concatenate([np.asarray(q)[self._ind_q], np.asarray(u)[self._ind_u]])
 
     def accelerations(self, q, u, r=None):
-        """u' (our coordinate order) at a consistent state."""
+        """The accelerations at a consistent state.
+
+        Parameters
+        ----------
+        q, u : array_like
+            Coordinates and speeds (``coordinate_names``, ``speed_names``).
+        r : array_like, optional
+            Applied torques [roll, steer, rear wheel] [N m]; default zero.
+
+        Returns
+        -------
+        numpy.ndarray
+            u' in ``speed_names`` order (m/s^2 and rad/s^2).
+        """
         return self.native.accelerations(q, u, self.p, r)[0]
 
     def solve(self, q, u, r=None):
-        """(u', lam): accelerations and constraint forces at a consistent state.
+        """Accelerations and constraint forces at a consistent state.
 
-        ``u'`` follows ``speed_names`` (rates of ``coordinate_names``): m/s^2
-        for x, y, z and rad/s^2 for the angles. ``lam`` [N] holds the six
-        multipliers of ``M u' = F + A^T lam``, in the manifest's constraint
-        order: [rear normal, front normal, rear longitudinal, rear lateral,
-        front longitudinal, front lateral] (the rows of h = contact heights,
-        then the no-slip rows). They are the ground's forces on the tyres
-        in the heading frame with Meijaard's axes (x forward, y right, z
-        down), so a normal multiplier is the force along +z, *negative*
-        when the ground pushes the wheel up: the benchmark at rest has
-        lam[0] = -612.8 N and lam[1] = -309.3 N (their sum is -m g).
-        :meth:`contact_forces` gives loads with the normal forces positive
-        (+612.8 N and +309.3 N there).
+        ``lam`` [N] holds the six multipliers of ``M u' = F + A^T lam``, in the
+        manifest's constraint order: [rear normal, front normal, rear longitudinal,
+        rear lateral, front longitudinal, front lateral] (the rows of h = contact
+        heights, then the no-slip rows). They are the ground's forces on the tyres
+        in the heading frame with Meijaard's axes (x forward, y right, z down), so a
+        normal multiplier is the force along +z, *negative* when the ground pushes
+        the wheel up: the benchmark at rest has lam[0] = -612.8 N and lam[1] =
+        -309.3 N (their sum is -m g). :meth:`contact_forces` gives loads with the
+        normal forces positive (+612.8 N and +309.3 N there).
+
+        Parameters
+        ----------
+        q, u : array_like
+            Coordinates and speeds (``coordinate_names``, ``speed_names``).
+        r : array_like, optional
+            Applied torques [roll, steer, rear wheel] [N m]; default zero.
+
+        Returns
+        -------
+        u_dot : numpy.ndarray
+            Accelerations in ``speed_names`` order (rates of ``coordinate_names``):
+            m/s^2 for x, y, z and rad/s^2 for the angles.
+        lam : numpy.ndarray
+            The six constraint multipliers [N], as above.
         """
         return self.native.accelerations(q, u, self.p, r)
 
     def energy(self, q, u):
+        """Total mechanical energy (kinetic plus gravitational potential).
+
+        Parameters
+        ----------
+        q, u : array_like
+            One state, or one state per row.
+
+        Returns
+        -------
+        numpy.ndarray
+            Energy [J] per state.
+        """
         return self.native.evaluate_rows("energy", q, u, self.p)[:, 0]
 
     def contact_forces(self, lam) -> pd.DataFrame:
-        """Ground forces on the tyres from the multipliers, in the heading frame.
+        """Ground forces on the tyres from the constraint multipliers of :meth:`solve`,
+        in the heading frame.
 
-        Normal forces are positive when the ground pushes up; longitudinal
-        forward; lateral to the right.
+        Parameters
+        ----------
+        lam : array_like
+            Six multipliers [N], or one row of six per time.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``rear_normal``, ``front_normal`` (positive when the ground
+            pushes up), ``rear_longitudinal``, ``front_longitudinal`` (forward) and
+            ``rear_lateral``, ``front_lateral`` (to the right) [N].
         """
         lam = np.atleast_2d(lam)
         return pd.DataFrame({
@@ -201,15 +410,42 @@ class Whipple:
         })
 
     def ode_function(self, r=None, q_guess=None):
+        """The reduced right-hand side as a function for ``scipy.integrate.solve_ivp``.
+
+        Parameters
+        ----------
+        r : array_like, optional
+            Applied torques [roll, steer, rear wheel] [N m]; default zero.
+        q_guess : array_like, optional
+            Starting guess of the coordinate projection (the dependent coordinates).
+
+        Returns
+        -------
+        callable
+            ``f(t, y)`` -> y' for the reduced state ``y`` (``state_names``); its
+            ``calls`` attribute counts the evaluations.
+        """
         return self.native.ode_function(self.p, r, q_guess)
 
     def termination_events(self, roll_limit: float = ROLL_LIMIT, events=()):
-        """The terminal events of ``simulate``, as ``NativeModel.event`` dicts.
+        """The terminal events of :meth:`simulate`, as ``NativeModel.event`` dicts.
 
         A wheel's normal force falling to zero (the ground would have to pull:
         the rolling-contact model ends there), the roll angle passing
-        +-roll_limit, and any user events (dicts or argument tuples of
-        ``NativeModel.event``).
+        +-roll_limit, and any user events.
+
+        Parameters
+        ----------
+        roll_limit : float, optional
+            Roll angle [rad] at which the bicycle counts as fallen (default 1.4).
+        events : sequence, optional
+            More events: dicts of keyword arguments or tuples of positional
+            arguments of ``NativeModel.event``.
+
+        Returns
+        -------
+        list of dict
+            The events, built-in ones first.
         """
         ev = self.native.event
         out = [ev("multiplier", "rear_contact_height", direction=+1, terminal=True,
@@ -225,10 +461,33 @@ class Whipple:
     def export_fmu(self, path, fmi_version=3, *, speed: float = 5.0, roll: float = 0.0,
                    steer: float = 0.0, roll_rate: float = 0.0, steer_rate: float = 0.0,
                    substeps=1, rtol=1e-3, atol=1e-6, max_substeps=None, jacobian_reuse=1):
-        """Write the fixed-step plant (``native.plant``) as an FMI co-simulation FMU
-        (``fmi_version`` 3 or 2, no Python inside) starting at ``upright_state(speed,
-        roll, ...)``; inputs the roll, steer and rear-wheel torques. See
-        bikemodels.fmu. Returns the path."""
+        """Write the fixed-step plant as an FMI co-simulation FMU (no Python inside).
+
+        The FMU starts at ``upright_state(speed, roll, steer, roll_rate,
+        steer_rate)``; its inputs are the roll, steer and rear-wheel torques
+        [N m]. See :mod:`bikemodels.fmu`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The .fmu file to write.
+        fmi_version : {3, 2}, optional
+            FMI standard version of the archive.
+        speed, roll, steer, roll_rate, steer_rate : float, optional
+            Initial state as in :meth:`upright_state` (m/s, rad, rad/s).
+        substeps, rtol, atol, max_substeps, jacobian_reuse : optional
+            Settings of the plant's step (see ``Plant.step``).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Raises
+        ------
+        bikemodels.errors.BikemodelsError
+            If an argument is out of range or the file cannot be written.
+        """
         from ..fmu.whipple import export_whipple
 
         return export_whipple(self, path, fmi_version, speed=speed, roll=roll, steer=steer,
@@ -244,19 +503,52 @@ class Whipple:
         """Integrate the full nonlinear model.
 
         ``method="native"`` runs the compiled Dormand-Prince 5(4) integrator
-        (no Python per step), ``method="stiff"`` the compiled CVODE (BDF);
-        any ``scipy.integrate.solve_ivp`` method name drives the same native
-        right-hand side from scipy instead. Output at ``t_eval`` (default:
-        every 10 ms).
+        (no Python per step), ``method="stiff"`` the compiled CVODE (BDF); any
+        ``scipy.integrate.solve_ivp`` method name drives the same native
+        right-hand side from scipy instead.
 
-        The run ends early, at the instant the integrator locates, when a
-        wheel's normal force reaches zero, the roll angle passes
-        +-``roll_limit`` (default 1.4 rad), or a user event (``events``, see
-        ``termination_events``) fires: ``Simulation.termination`` then names
-        the event and its time (None when the whole duration ran), and the
-        trajectory ends at that instant. Should the equations themselves
-        fail first (a pose where the constraints are singular), the run ends
-        at the last state reached, with a termination saying so.
+        The run ends early, at the instant the integrator locates, when a wheel's
+        normal force reaches zero, the roll angle passes +-``roll_limit``, or a
+        user event fires: ``Simulation.termination`` then names the event and its
+        time (None when the whole duration ran), and the trajectory ends at that
+        instant. Should the equations themselves fail first (a pose where the
+        constraints are singular), the run ends at the last state reached, with a
+        termination saying so.
+
+        Parameters
+        ----------
+        duration : float
+            Simulated time [s], positive.
+        q0, u0 : array_like, optional
+            Initial full state (consistent, see :meth:`upright_state`); if either
+            is missing the state is built from the keyword arguments below.
+        speed, roll, steer, roll_rate, steer_rate : float, optional
+            Initial state as in :meth:`upright_state` (m/s, rad, rad/s).
+        r : array_like, optional
+            Constant applied torques [roll, steer, rear wheel] [N m].
+        t_eval : array_like, optional
+            Output times [s]; default every 10 ms.
+        method : str, optional
+            ``"native"`` (default), ``"stiff"`` or a ``solve_ivp`` method.
+        rtol, atol : float, optional
+            Integrator tolerances.
+        roll_limit : float, optional
+            Roll angle [rad] that ends the run, in (0, pi/2); default 1.4.
+        events : sequence, optional
+            User events (see :meth:`termination_events`).
+
+        Returns
+        -------
+        Simulation
+            States and derived outputs at each output time.
+
+        Raises
+        ------
+        bikemodels.errors.BikemodelsError
+            If ``duration`` is not a positive number, or a scipy integration fails.
+        bikemodels.errors.ParameterError
+            If ``roll_limit`` or the initial roll angle is out of range, or an
+            initial value is not finite.
         """
         if not (np.isfinite(duration) and duration > 0):
             raise BikemodelsError(f"duration must be a positive number of seconds, got {duration}")
@@ -321,7 +613,25 @@ class Whipple:
 
 
 class Simulation:
-    """Result of ``Whipple.simulate``: states and derived outputs at each time."""
+    """Result of :meth:`Whipple.simulate`: states and derived outputs at each time.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Output times [s].
+    y : numpy.ndarray
+        Reduced state per time (``Whipple.state_names``).
+    q : numpy.ndarray
+        Full coordinates per time (``Whipple.coordinate_names``).
+    u : numpy.ndarray
+        Full speeds per time (``Whipple.speed_names``).
+    lam : numpy.ndarray
+        Constraint multipliers [N] per time (see :meth:`Whipple.solve`).
+    calls : int
+        Right-hand side evaluations the integration took.
+    termination : Termination or None
+        The event that ended the run early, None when the whole duration ran.
+    """
 
     def __init__(self, bike: Whipple, t, y, r, q_guess, calls, termination=None):
         self.bike, self.t, self.y, self.calls = bike, np.asarray(t), np.asarray(y), calls
@@ -332,15 +642,39 @@ class Simulation:
         self.q, self.u, self.lam = (np.atleast_2d(a) for a in (self.q, self.u, self.lam))
 
     def constraint_residuals(self) -> np.ndarray:
-        """|h(q)| per time (holonomic) from the generated residual function."""
+        """How well the trajectory keeps the wheels on the ground.
+
+        Returns
+        -------
+        numpy.ndarray
+            |h(q)| [m] of each holonomic (contact height) constraint per time, from
+            the generated residual function.
+        """
         n_hol = self.bike.native.manifest["sizes"]["n_hol"]
         return self.bike.native.evaluate_rows("holonomic", self.q, self.u,
                                               self.bike.p)[:, :n_hol]
 
     def energy(self) -> np.ndarray:
+        """Total mechanical energy along the trajectory.
+
+        Returns
+        -------
+        numpy.ndarray
+            Energy [J] per output time (constant for an unforced run, to the
+            integrator's tolerance).
+        """
         return self.bike.energy(self.q, self.u)
 
     def to_dataframe(self) -> pd.DataFrame:
+        """The trajectory as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``time`` [s], every coordinate and speed (SI units), ``energy`` [J],
+            ``residual_<constraint>`` [m] and the contact forces of
+            :meth:`Whipple.contact_forces` [N], one row per output time.
+        """
         cols = {"time": self.t}
         cols.update({name: self.q[:, i] for i, name in enumerate(self.bike.coordinate_names)})
         cols.update({name: self.u[:, i] for i, name in enumerate(self.bike.speed_names)})

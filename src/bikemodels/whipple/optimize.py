@@ -64,6 +64,22 @@ V_LOW = 0.01  # m/s: lowest speed variable (Delta3 / v^2 etc. are divided by v)
 
 @dataclass(frozen=True)
 class Objective:
+    """What :func:`optimize` optimises (see the module docstring).
+
+    Parameters
+    ----------
+    kind : str
+        One of :data:`OBJECTIVES`.
+    band : tuple of float, optional
+        (VMAX,) for ``max-stable-range``, (V1, V2) for ``max-margin`` [m/s];
+        empty for ``min-weave-speed``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For an unknown kind or a speed that is not finite or beyond
+        ``stability.MAX_SPEED``.
+    """
     kind: str
     band: tuple = ()  # (V1, V2) for max-margin, (VMAX,) for max-stable-range
 
@@ -77,6 +93,23 @@ class Objective:
 
     @classmethod
     def parse(cls, text: str) -> "Objective":
+        """An objective from its command-line form.
+
+        Parameters
+        ----------
+        text : str
+            ``min-weave-speed``, ``max-stable-range[:VMAX]`` (default VMAX 10 m/s)
+            or ``max-margin:V1:V2`` (0 <= V1 < V2) [m/s].
+
+        Returns
+        -------
+        Objective
+
+        Raises
+        ------
+        ~bikemodels.errors.BikemodelsError
+            Naming ``text`` when it is none of these forms.
+        """
         kind, *rest = text.split(":")
         if kind not in OBJECTIVES:
             raise BikemodelsError(f"objective {text!r}: use min-weave-speed, "
@@ -101,6 +134,22 @@ class Objective:
 
 @dataclass(frozen=True)
 class Constraint:
+    """A bound on a critical speed (Meijaard et al. 2007 definitions).
+
+    Parameters
+    ----------
+    quantity : str
+        ``capsize_speed`` or ``weave_speed``.
+    sense : str
+        ``">="`` or ``"<="``.
+    value : float
+        The speed [m/s], in (0, ``stability.MAX_SPEED``].
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For any other quantity, sense or value.
+    """
     quantity: str
     sense: str  # ">=" or "<="
     value: float
@@ -115,6 +164,24 @@ class Constraint:
 
     @classmethod
     def parse(cls, text: str) -> "Constraint":
+        """A constraint from its command-line form.
+
+        Parameters
+        ----------
+        text : str
+            ``capsize_speed>=X``, ``capsize_speed<=X``, ``weave_speed>=X`` or
+            ``weave_speed<=X``, X in m/s.
+
+        Returns
+        -------
+        Constraint
+
+        Raises
+        ------
+        ~bikemodels.errors.BikemodelsError
+            Naming ``text`` when it is none of these, or X is not a positive
+            speed up to ``stability.MAX_SPEED``.
+        """
         m = re.fullmatch(r"\s*(\w+)\s*(>=|<=)\s*([-+0-9.eE]+)\s*", text)
         if not m or m.group(1) not in QUANTITIES:
             raise BikemodelsError(f"constraint {text!r}: use capsize_speed>=X, capsize_speed<=X, "
@@ -134,6 +201,23 @@ class Constraint:
 
 @dataclass
 class Start:
+    """One IPOPT run of :func:`optimize`.
+
+    Attributes
+    ----------
+    x0 : dict
+        The starting point, ``{parameter: value}`` (SI units).
+    status : str
+        ``converged``, ``infeasible`` or ``failed``.
+    reason : str
+        IPOPT's return status.
+    iterations : int
+        IPOPT iterations (all exchange rounds of ``max-margin`` together).
+    objective : float or None
+        The objective reached, in the units of :attr:`OptimizationResult.objective`.
+    seconds : float
+        Wall time of the solve [s].
+    """
     x0: dict
     status: str
     reason: str
@@ -144,6 +228,41 @@ class Start:
 
 @dataclass
 class OptimizationResult:
+    """The result of :func:`optimize`, checked by the eigenvalue route.
+
+    Attributes
+    ----------
+    status : str
+        ``converged``, ``infeasible`` or ``failed`` (of the reported start).
+    reason : str
+        IPOPT's return status of the reported start.
+    objective_name : str
+        The objective as parsed, e.g. ``max-margin:1.5:3``.
+    optimum : dict
+        ``{varied parameter: value}`` (SI units), inside the box.
+    objective : float or None
+        At the optimum, from the eigenvalue route: the weave speed [m/s], the
+        stable range's width [m/s] or the margin [1/s]; None unless converged.
+    weave_speed : float or None
+        The eigenvalue route's weave speed at the optimum [m/s].
+    capsize_speed : float or None
+        The eigenvalue route's capsize speed at the optimum [m/s].
+    stable_ranges : list of tuple
+        Self-stable speed ranges at the optimum [m/s].
+    multipliers : dict
+        The active bounds and constraints with their Lagrange multipliers
+        (casadi/IPOPT sign convention) and, for bounds, the sensitivity of the
+        objective to the bound.
+    starts : list of Start
+        Every start that was solved.
+    checks : dict
+        How the result was checked (the NLP's value against the eigenvalue
+        route, the check grid).
+    parameters : ~bikemodels.whipple.parameters.WhippleParameters
+        The full parameter set at the optimum.
+    stability : ~bikemodels.whipple.stability.StabilityResult
+        The eigenvalue analysis at the optimum.
+    """
     status: str  # converged | infeasible | failed
     reason: str  # IPOPT's return status of the reported start
     objective_name: str
@@ -159,6 +278,14 @@ class OptimizationResult:
     stability: object = None  # StabilityResult at the optimum
 
     def to_dict(self):
+        """The result as plain data (JSON-ready; without the StabilityResult).
+
+        Returns
+        -------
+        dict
+            The attributes, the starts and checks under ``convergence``, the full
+            parameter set under ``parameters``.
+        """
         return {
             "status": self.status, "reason": self.reason, "objective_name": self.objective_name,
             "optimum": self.optimum, "objective": self.objective,
@@ -386,7 +513,46 @@ def _initial_extra(nlp, name, P, args):
 
 def optimize(objective, vary, constraints=(), parameters: WhippleParameters | None = None,
              starts: int = 4, max_iter: int = 300, check_speeds=None) -> OptimizationResult:
-    """Optimise the varied parameters (``{'rcR': (0, 0.3), ...}`` or ``['rcR=0:0.3']``)."""
+    """Optimise the varied parameters for self-stability (IPOPT through CasADi).
+
+    Solved from several starts (the box centre and the best points of a coarse
+    grid of the box); the best converged start is reported, checked by the
+    eigenvalue route (``stability.analyse``).
+
+    Parameters
+    ----------
+    objective : str or Objective
+        ``min-weave-speed``, ``max-stable-range[:VMAX]`` or ``max-margin:V1:V2``
+        (speeds in m/s; see the module docstring).
+    vary : dict or iterable of str
+        The box: ``{'rcR': (0, 0.3), ...}`` or ``['rcR=0:0.3', ...]`` (SI
+        units); see :func:`~bikemodels.whipple.design_space.parse_bounds`.
+    constraints : iterable of str or Constraint, optional
+        E.g. ``['capsize_speed>=6']``.
+    parameters : ~bikemodels.whipple.parameters.WhippleParameters, optional
+        The bicycle whose values the varied ones replace; default the
+        Meijaard et al. (2007) benchmark.
+    starts : int, optional
+        Number of starts, at least 1.
+    max_iter : int, optional
+        IPOPT iterations per start, at least 1.
+    check_speeds : array_like, optional
+        Speeds [m/s] of the eigenvalue check; default 0 to max(15, the
+        objective's top speed) in 1 cm/s steps.
+
+    Returns
+    -------
+    OptimizationResult
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If casadi is not installed, or naming the objective, a constraint,
+        ``parameters``, ``starts`` or ``max_iter`` when it is not valid.
+    ~bikemodels.errors.ParameterError
+        Naming a varied parameter that is unknown, has bad bounds, or whose box
+        reaches an ill-defined model.
+    """
     try:
         import casadi  # noqa: F401
     except ImportError as exc:

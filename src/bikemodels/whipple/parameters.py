@@ -117,33 +117,51 @@ class WhippleParameters:
         rear wheel radius [r_R], m
     mR : float
         rear wheel mass [m_R], kg
-    IRxx, IRyy : float
-        rear wheel inertia about a diameter and about the axle
-        [I_Rxx, I_Ryy], kg m^2
-    xB, zB : float
-        rear frame (with rider) centre of mass [x_B, z_B], m
+    IRxx : float
+        rear wheel inertia about a diameter [I_Rxx], kg m^2
+    IRyy : float
+        rear wheel inertia about the axle [I_Ryy], kg m^2
+    xB : float
+        rear frame (with rider) centre of mass, forward [x_B], m
+    zB : float
+        rear frame (with rider) centre of mass, down [z_B], m
     mB : float
         rear frame (with rider) mass [m_B], kg
-    IBxx, IByy, IBzz, IBxz : float
-        rear frame inertia about its centre of mass
-        [I_Bxx, I_Byy, I_Bzz, I_Bxz], kg m^2
-    xH, zH : float
-        front frame (fork and handlebar) centre of mass [x_H, z_H], m
+    IBxx : float
+        rear frame inertia about its centre of mass [I_Bxx], kg m^2
+    IByy : float
+        the same [I_Byy], kg m^2
+    IBzz : float
+        the same [I_Bzz], kg m^2
+    IBxz : float
+        the same, product of inertia [I_Bxz], kg m^2
+    xH : float
+        front frame (fork and handlebar) centre of mass, forward [x_H], m
+    zH : float
+        front frame centre of mass, down [z_H], m
     mH : float
         front frame mass [m_H], kg
-    IHxx, IHyy, IHzz, IHxz : float
-        front frame inertia about its centre of mass
-        [I_Hxx, I_Hyy, I_Hzz, I_Hxz], kg m^2
+    IHxx : float
+        front frame inertia about its centre of mass [I_Hxx], kg m^2
+    IHyy : float
+        the same [I_Hyy], kg m^2
+    IHzz : float
+        the same [I_Hzz], kg m^2
+    IHxz : float
+        the same, product of inertia [I_Hxz], kg m^2
     rF : float
         front wheel radius [r_F], m
     mF : float
         front wheel mass [m_F], kg
-    IFxx, IFyy : float
-        front wheel inertia about a diameter and about the axle
-        [I_Fxx, I_Fyy], kg m^2
-    rcR, rcF : float
-        rear and front tyre crown radii (not in Meijaard; 0 is his
-        knife-edge wheel), m
+    IFxx : float
+        front wheel inertia about a diameter [I_Fxx], kg m^2
+    IFyy : float
+        front wheel inertia about the axle [I_Fyy], kg m^2
+    rcR : float
+        rear tyre crown radius (not in Meijaard; 0 is his knife-edge
+        wheel), m
+    rcF : float
+        front tyre crown radius, m
 
     Raises
     ------
@@ -198,20 +216,51 @@ class WhippleParameters:
 
     # -- conversions ---------------------------------------------------
     def to_array(self) -> np.ndarray:
-        """A new float64 array in the order of :data:`PARAMETER_NAMES`."""
+        """The values as one array, for the compiled model.
+
+        Returns
+        -------
+        numpy.ndarray
+            A new float64 array in the order of :data:`PARAMETER_NAMES` (SI units).
+        """
         return np.array([getattr(self, n) for n in PARAMETER_NAMES], dtype=np.float64)
 
     def to_dict(self) -> dict:
-        """``{name: value}`` in the order of :data:`PARAMETER_NAMES`."""
+        """The values by name.
+
+        Returns
+        -------
+        dict
+            ``{name: value}`` in the order of :data:`PARAMETER_NAMES` (SI units).
+        """
         return {n: getattr(self, n) for n in PARAMETER_NAMES}
 
     @classmethod
     def from_dict(cls, mapping, source=None, *, strict_inertia=False) -> "WhippleParameters":
-        """Build from ``{name: value}``; ``source`` (e.g. a path) goes in errors.
+        """Build a parameter set from ``{name: value}``.
 
         Crown radii may be left out (default 0); every other parameter is
-        required and unknown names are errors (:class:`ParameterError`).
-        ``strict_inertia``: see the class docstring.
+        required and unknown names are errors.
+
+        Parameters
+        ----------
+        mapping : dict
+            Values by the names of :data:`PARAMETER_NAMES` (SI units).
+        source : str, optional
+            Where the values came from (e.g. a path), appended to error messages.
+        strict_inertia : bool, optional
+            Refuse inertias that break the triangle inequality (see the class).
+
+        Returns
+        -------
+        WhippleParameters
+            The validated set.
+
+        Raises
+        ------
+        bikemodels.errors.ParameterError
+            Naming an unknown or missing parameter, or the first invalid value (see
+            the class), with ``source`` in the message.
         """
         where = f" (in {source})" if source is not None else ""
         unknown = [k for k in mapping if k not in PARAMETER_NAMES]
@@ -229,7 +278,25 @@ class WhippleParameters:
             raise relocated_error(exc, where) from None
 
     def replace(self, *, strict_inertia=False, **changes) -> "WhippleParameters":
-        """A copy with some parameters changed, validated like a new set."""
+        """A copy with some parameters changed, validated like a new set.
+
+        Parameters
+        ----------
+        strict_inertia : bool, optional
+            Refuse inertias that break the triangle inequality (see the class).
+        **changes : float
+            New values by parameter name (SI units).
+
+        Returns
+        -------
+        WhippleParameters
+            The new set; this one is unchanged.
+
+        Raises
+        ------
+        bikemodels.errors.ParameterError
+            Naming an unknown parameter or the first invalid value.
+        """
         for name in changes:
             if name not in PARAMETER_NAMES:
                 raise ParameterError(name, "unknown parameter; expected names from "
@@ -237,13 +304,35 @@ class WhippleParameters:
         return dataclasses.replace(self, **changes, strict_inertia=strict_inertia)
 
     def with_crowns(self, rear=None, front=None) -> "WhippleParameters":
-        """A copy with the rear and/or front crown radius set (None: keep)."""
+        """A copy with the rear and/or front tyre crown radius set.
+
+        Parameters
+        ----------
+        rear, front : float, optional
+            Crown radius rcR / rcF [m], 0 for a knife edge; None keeps the value.
+
+        Returns
+        -------
+        WhippleParameters
+            The new set.
+
+        Raises
+        ------
+        bikemodels.errors.ParameterError
+            If a radius is not finite or outside [0, 100 x its wheel radius].
+        """
         changes = {k: v for k, v in (("rcR", rear), ("rcF", front)) if v is not None}
         return self.replace(**changes)
 
     @classmethod
     def benchmark(cls) -> "WhippleParameters":
-        """Meijaard et al. (2007) Table 1, with knife-edge tyres (rcR = rcF = 0)."""
+        """The benchmark bicycle of Meijaard et al. (2007) Table 1, knife-edge tyres.
+
+        Returns
+        -------
+        WhippleParameters
+            Table 1's values with rcR = rcF = 0.
+        """
         return cls(
             w=1.02, c=0.08, lam=math.pi / 10, g=9.81,
             rR=0.3, mR=2.0, IRxx=0.0603, IRyy=0.12,
@@ -272,7 +361,19 @@ def _as_float(name, value):
 
 
 def short_repr(value, limit=60):
-    """repr of a value, cut to ``limit`` characters (messages stay one short line)."""
+    """``repr`` of a value cut to one short line, for error messages.
+
+    Parameters
+    ----------
+    value : object
+        Anything; an integer of more than 60 digits is described by its length.
+    limit : int, optional
+        Longest result, in characters (the cut ends in "...").
+
+    Returns
+    -------
+    str
+    """
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10 ** 60:
         return f"an integer of {len(str(abs(value)))} digits"
     text = repr(value)
@@ -361,7 +462,20 @@ def _check_inertia(p, body, entries, strict=False):
 
 
 def relocated_error(exc, where):
-    """The same ParameterError with a location appended to its message."""
+    """The same ParameterError with a location appended to its message.
+
+    Parameters
+    ----------
+    exc : bikemodels.errors.ParameterError
+        The error raised while validating.
+    where : str
+        Text to append, e.g. " (in bike.toml)".
+
+    Returns
+    -------
+    bikemodels.errors.ParameterError
+        A new error naming the same parameter.
+    """
     prefix = f"parameter {exc.parameter!r}: "
     message = str(exc)
     message = message[len(prefix):] if message.startswith(prefix) else message

@@ -17,14 +17,35 @@ MODE_COLOURS = {"weave": "tab:blue", "capsize": "tab:red", "caster": "tab:green"
 
 
 def plot_eigenvalues(result, path, title=None, *, ylim=None):
-    """Write the eigenvalue-versus-speed figure of a ``StabilityResult``.
+    """Write the eigenvalue-versus-speed figure of a stability result.
 
-    The format follows the extension of ``path`` (.png, .pdf or .svg).
-    Imaginary parts are drawn only where non-zero, positive branch only (the
-    conjugate is its mirror). The weave and capsize speeds are marked where
-    they lie inside the plotted range. ``ylim`` = (lo, hi) overrides the
-    automatic vertical range. The file is written whole or not at all (a
-    temporary file renamed into place). Returns ``path`` as a ``pathlib.Path``.
+    In the convention of Meijaard et al. (2007) figure 3: real parts solid,
+    imaginary parts dashed (positive branch only, where non-zero), one colour
+    per mode, the self-stable ranges shaded, the weave and capsize speeds
+    marked where they lie inside the plotted range. The file is written whole
+    or not at all (a temporary file renamed into place).
+
+    Parameters
+    ----------
+    result : ~bikemodels.whipple.stability.StabilityResult
+        E.g. from :meth:`~bikemodels.whipple.model.Whipple.stability`.
+    path : str or os.PathLike
+        The figure file; the format follows its extension (.png, .pdf, .svg).
+    title : str, optional
+        The axes' title.
+    ylim : tuple of float, optional
+        (lo, hi) of the eigenvalue axis [1/s]; default automatic.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming ``path``: an unsupported extension, a missing or unwritable
+        folder, or a path that is not a regular file.
     """
     path = check_plot_path(path)
     # A bare Figure (no pyplot): needs no display and leaves the caller's

@@ -89,13 +89,32 @@ _NUMBER = re.compile(
 def load_parameters(path, *, strict_inertia=False) -> WhippleParameters:
     """Read a parameter set from a ``.toml``, ``.yml``/``.yaml`` or ``.txt`` file.
 
-    See the module docstring for the formats and limits; ``strict_inertia``
-    as for :class:`WhippleParameters`. Raises
-    :class:`~bikemodels.errors.FileFormatError` (file, line, key) for a file
-    that cannot be read or parsed, an unknown or duplicate key, a value that
-    is not a plain number, or a missing parameter; and
-    :class:`~bikemodels.errors.ParameterError` (with the file and line) for a
-    value outside its physical range.
+    The format follows the extension; see the module docstring for the formats
+    and limits.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The parameter file.
+    strict_inertia : bool, optional
+        Refuse inertias that break the triangle inequality, as for
+        :class:`~bikemodels.whipple.parameters.WhippleParameters`.
+
+    Returns
+    -------
+    ~bikemodels.whipple.parameters.WhippleParameters
+        The validated set (SI units, Meijaard et al. 2007 names).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If the file name is empty.
+    ~bikemodels.errors.FileFormatError
+        Naming the file, line and key: an unsupported extension, a file that
+        cannot be read or parsed, an unknown or duplicate key, a value that is
+        not a plain number, or a missing parameter.
+    ~bikemodels.errors.ParameterError
+        With the file and line, for a value outside its physical range.
     """
     if isinstance(path, (str, os.PathLike)) and os.fspath(path) in ("", b""):
         raise BikemodelsError("parameter file: the file name is empty")
@@ -113,11 +132,28 @@ def load_parameters(path, *, strict_inertia=False) -> WhippleParameters:
 
 
 def read_text_file(path, limit=MAX_FILE_BYTES):
-    """The UTF-8 text of a regular file of at most ``limit`` bytes.
+    """The UTF-8 text of a regular file of bounded size.
 
-    Devices (/dev/zero), named pipes and directories are refused before
-    they are opened (opening a pipe would block); errors are
-    FileFormatError naming the file.
+    Devices (/dev/zero), named pipes and directories are refused before they
+    are opened (opening a pipe would block).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    limit : int, optional
+        Largest size read [bytes], default :data:`MAX_FILE_BYTES`.
+
+    Returns
+    -------
+    str
+        The text (a UTF-8 byte-order mark removed).
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file: missing, not a regular file, larger than ``limit``,
+        unreadable, or not UTF-8.
     """
     data = read_regular_file(path, limit, "MAX_FILE_BYTES")
     try:
