@@ -19,16 +19,52 @@ from .errors import FileFormatError, ParameterError
 
 
 def file_path(path) -> Path:
-    """``path`` (a str or os.PathLike) as a Path; anything else is a
-    ParameterError (an int would be taken for an open file descriptor)."""
+    """A file name argument as a Path.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file name (an int is refused: it would be taken for an open file
+        descriptor).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``path``, for anything else.
+    """
     if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
         raise ParameterError("path", f"must be a file name (str or os.PathLike), got {path!r}")
     return Path(path)
 
 
 def read_regular_file(path, limit: int, limit_name: str) -> bytes:
-    """The bytes of ``path``, a regular file of at most ``limit`` bytes
-    (``limit_name``, e.g. 'MAX_TIR_BYTES', is named when it is too large)."""
+    """The bytes of a regular file of bounded size, never a hang.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    limit : int
+        Largest size read [bytes].
+    limit_name : str
+        The limit's name (e.g. 'MAX_TIR_BYTES'), given in the error when the
+        file is larger.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file: missing, unreadable, not a regular file (a directory,
+        device, pipe or socket), or larger than ``limit`` (also when it grows
+        while read).
+    """
     try:
         info = os.stat(path)
     except FileNotFoundError:
@@ -63,7 +99,26 @@ MAX_TOML_BYTES = 1_000_000
 
 
 def read_toml(path, limit: int = MAX_TOML_BYTES) -> dict:
-    """A TOML file's tables; a syntax error names the file and line."""
+    """A TOML file's tables.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    limit : int, optional
+        Largest size read [bytes], default :data:`MAX_TOML_BYTES`.
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file (and for a syntax error, its line): unreadable, too
+        large, not UTF-8 or not TOML.
+    """
     import tomllib
 
     raw = read_regular_file(path, limit, "files.MAX_TOML_BYTES")
@@ -84,12 +139,42 @@ def read_unit_csv(path, limit: int, limit_name: str, column, required: dict, exa
                   max_rows: int | None = None, rows_name: str = ""):
     """A CSV table whose header names each column with its unit, ``name [unit]``.
 
-    ``column(name, unit, line)`` gives the column's key and its scale to SI,
-    or raises a FileFormatError for a name or unit it does not know;
-    ``required`` maps the keys that must be there to how the message names
-    them; ``example`` ends the message for a header cell without a unit.
-    Blank lines and ``#`` comment lines are skipped. Returns ({key: values
-    in SI}, the file line of each data row); every value is a finite number.
+    Blank lines and ``#`` comment lines are skipped; every value must be a
+    finite number.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    limit : int
+        Largest size read [bytes].
+    limit_name : str
+        The size limit's name, given in the error.
+    column : callable
+        ``column(name, unit, line)`` -> (key, scale to SI) for one header cell;
+        it raises a FileFormatError for a name or unit it does not know.
+    required : dict
+        The keys that must be present, mapped to how the message names them.
+    example : str
+        Ends the message for a header cell without a unit.
+    max_rows : int, optional
+        Most data rows allowed.
+    rows_name : str, optional
+        The row limit's name, given in the error.
+
+    Returns
+    -------
+    values : dict
+        ``{key: numpy.ndarray}``, each column scaled to SI.
+    lines : list of int
+        The file line of each data row.
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file and line: unreadable or not UTF-8, empty, a header cell
+        without a unit, a missing or repeated column, too many rows, a row of
+        the wrong length, or a value that is not a finite number.
     """
     raw = read_regular_file(path, limit, limit_name)
     try:
