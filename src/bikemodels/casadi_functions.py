@@ -23,7 +23,27 @@ def _module(model: str):
 
 
 def casadi_functions(model: str = "whipple_toroidal", names=None) -> dict:
-    """{name: casadi.Function} for the model's generated programs."""
+    """The model's generated programs as casadi Functions.
+
+    Parameters
+    ----------
+    model : str, optional
+        The generated model (e.g. ``whipple_toroidal``).
+    names : iterable of str, optional
+        The programs wanted (e.g. ``["eom", "linear"]``); default all.
+
+    Returns
+    -------
+    dict
+        ``{name: casadi.Function}``; inputs and outputs as the C functions'
+        (SI units).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If casadi is not installed or the model has no generated CasADi
+        functions.
+    """
     try:
         import casadi  # noqa: F401
     except ImportError as exc:
@@ -56,10 +76,22 @@ def _selection(n, index):
 
 
 def reduce_linear_casadi(manifest, raw):
-    """``bikemodels.linearize.reduce_linear`` transcribed for casadi SX/MX:
-    the same elimination, with selection matrices in place of fancy indexing.
+    """:func:`bikemodels.linearize.reduce_linear` transcribed for casadi SX/MX.
 
-    Returns (mass, damping, stiffness) of the independent speeds and coordinates.
+    The same elimination, with selection matrices in place of fancy indexing,
+    so the result stays a symbolic expression of the parameters.
+
+    Parameters
+    ----------
+    manifest : dict
+        The model's generated manifest.
+    raw : casadi.SX or casadi.MX
+        The flat output of the generated ``linear`` program.
+
+    Returns
+    -------
+    mass, damping, stiffness : casadi.SX or casadi.MX
+        The reduced matrices of the independent speeds and coordinates.
     """
     import casadi as ca
 
@@ -91,12 +123,30 @@ def reduce_linear_casadi(manifest, raw):
 
 
 def linear_matrices_function(model: str = "whipple_toroidal", manifest=None):
-    """casadi Function p -> (M, C1, K0, K2) of the lateral coordinates (roll, steer).
+    """A casadi Function p -> (M, C1, K0, K2) of the lateral coordinates (roll, steer).
 
     Built from the generated ``linear`` program exactly as
     ``Whipple.linear_matrices`` does in numpy (exact linearisations at v = 0
     and v = 1 separate the terms), so every parameter, crown radii included,
     is an input with exact derivatives.
+
+    Parameters
+    ----------
+    model : str, optional
+        The generated model.
+    manifest : dict, optional
+        Its manifest; default :func:`load_manifest` of ``model``.
+
+    Returns
+    -------
+    casadi.Function
+        Input ``p`` (all parameters in the manifest's order, SI units), outputs
+        ``M``, ``C1``, ``K0``, ``K2`` (2 x 2; Meijaard et al. 2007).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If casadi or the model's generated functions are missing.
     """
     import casadi as ca
 
@@ -124,7 +174,24 @@ def linear_matrices_function(model: str = "whipple_toroidal", manifest=None):
 
 
 def load_manifest(model: str = "whipple_toroidal") -> dict:
-    """The model's generated manifest (package data of bikemodels._generated)."""
+    """The model's generated manifest (package data of ``bikemodels._generated``).
+
+    Parameters
+    ----------
+    model : str, optional
+        The generated model.
+
+    Returns
+    -------
+    dict
+        Names, sizes and order of the coordinates, speeds, parameters,
+        constraints and generated functions.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If there is no manifest for ``model``.
+    """
     import json
     from importlib import resources
 

@@ -6,7 +6,20 @@ class BikemodelsError(ValueError):
 
 
 class ParameterError(BikemodelsError):
-    """A parameter value is missing, non-finite or outside its physical range."""
+    """A parameter value is missing, non-finite or outside its physical range.
+
+    Parameters
+    ----------
+    name : str
+        The parameter (or option) at fault.
+    message : str
+        What is wrong with it; the error reads ``parameter 'name': message``.
+
+    Attributes
+    ----------
+    parameter : str
+        ``name``.
+    """
 
     def __init__(self, name, message):
         self.parameter = name
@@ -14,7 +27,28 @@ class ParameterError(BikemodelsError):
 
 
 class FileFormatError(BikemodelsError):
-    """A file could not be read; the message names the file and line."""
+    """A file could not be read; the message names the file and line.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    line : int or None
+        The line at fault (1-based), None for the whole file.
+    message : str
+        What is wrong.
+    key : str, optional
+        The key or column at fault.
+
+    Attributes
+    ----------
+    path : str
+        ``path``.
+    line : int or None
+        ``line``.
+    key : str or None
+        ``key``.
+    """
 
     def __init__(self, path, line, message, key=None):
         self.path, self.line, self.key = str(path), line, key

@@ -16,10 +16,26 @@ FORMATS = (".png", ".pdf", ".svg")
 
 
 def check_figure_path(path) -> Path:
-    """``path`` as a Path if a figure can be written there, else
-    BikemodelsError: a known extension, not an existing directory or
-    special file, in an existing writable directory. Cheap: call it before
-    computing anything."""
+    """Check that a figure can be written at ``path``; cheap, so call it before
+    computing anything.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The figure file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming the path: empty, an extension not in :data:`FORMATS`, an
+        existing directory or special file, or a folder that does not exist or
+        is not writable.
+    """
     if str(path).strip() == "":
         raise BikemodelsError("plot file: the file name is empty")
     path = Path(path)
@@ -37,10 +53,29 @@ def check_figure_path(path) -> Path:
 
 
 def save_figure(fig, path, **savefig_kwargs) -> Path:
-    """``fig.savefig`` into a sibling temporary file, then rename it to ``path``.
+    """Write a matplotlib figure whole or not at all.
 
-    The format follows the extension of ``path``. Returns ``path`` as a Path;
-    an unwritable place is a BikemodelsError naming it.
+    ``fig.savefig`` goes into a sibling temporary file, then it is renamed to
+    ``path``, with the permissions ``open()`` would give (0666 less the umask).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or os.PathLike
+        The file; the format follows its extension.
+    **savefig_kwargs
+        Passed to ``fig.savefig`` (e.g. ``dpi``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming the path, if it cannot be written (nothing is left behind).
     """
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")

@@ -29,7 +29,34 @@ from .errors import BikemodelsError
 
 @dataclass
 class ReducedLinearSystem:
-    """M du_i' + C du_i + K dq_i = F dr, plus the kinematics dq_i' = S (C_u du_i + D dq_i)."""
+    """The linearised equations of the independent coordinates and speeds.
+
+    M du_i' + C du_i + K dq_i = F dr, with the kinematics du = C_u du_i + D dq_i
+    of all speeds (see the module docstring). Units follow the model's
+    coordinates (m, rad) and inputs (N, N m).
+
+    Attributes
+    ----------
+    mass : numpy.ndarray
+        M, (n_iu, n_iu).
+    damping : numpy.ndarray
+        C, (n_iu, n_iu): velocity terms (gyroscopic, at the linearisation speed).
+    stiffness : numpy.ndarray
+        K, (n_iu, n_iq).
+    input_matrix : numpy.ndarray
+        F, (n_iu, n_r).
+    independent_coordinates : list of int
+        Indices of the independent coordinates in the model's order.
+    independent_speeds : list of int
+        Indices of the independent speeds in the model's order.
+    speed_map : numpy.ndarray
+        C_u, (n, n_iu).
+    coordinate_speed_map : numpy.ndarray
+        D, (n, n_iq).
+    multipliers : numpy.ndarray
+        lam0: the constraint forces of the steady motion (N for the contact
+    constraints).
+    """
 
     mass: np.ndarray  # (n_iu, n_iu)
     damping: np.ndarray  # (n_iu, n_iu): velocity terms (gyroscopic, at speed v)
@@ -43,7 +70,15 @@ class ReducedLinearSystem:
 
 
 class LinearLayout:
-    """Where each block sits in the raw ``linear`` output, and the partition."""
+    """Where each block sits in the raw ``linear`` output, and the partition into
+    dependent and independent coordinates and speeds.
+
+    Parameters
+    ----------
+    manifest : dict
+        The model's generated manifest
+        (:func:`bikemodels.casadi_functions.load_manifest`).
+    """
 
     def __init__(self, manifest):
         sizes = manifest["sizes"]
@@ -59,6 +94,20 @@ class LinearLayout:
         self.dA = slice(first, first + self.n * self.m * self.n)
 
     def block(self, raw, name):
+        """One named block of the raw output.
+
+        Parameters
+        ----------
+        raw : numpy.ndarray
+            The flat output of the generated ``linear`` function.
+        name : str
+            The block's name in the manifest (e.g. ``mass_matrix``).
+
+        Returns
+        -------
+        numpy.ndarray
+            A view of the block in its shape (row-major).
+        """
         where, shape = self.slices[name]
         return raw[where].reshape(shape)
 
@@ -67,6 +116,17 @@ _LAYOUTS = {}
 
 
 def layout(manifest) -> LinearLayout:
+    """The :class:`LinearLayout` of a model, built once per model and source hash.
+
+    Parameters
+    ----------
+    manifest : dict
+        The model's generated manifest.
+
+    Returns
+    -------
+    LinearLayout
+    """
     key = (manifest["model"], manifest["source_hash"])
     if key not in _LAYOUTS:
         _LAYOUTS[key] = LinearLayout(manifest)
@@ -74,7 +134,26 @@ def layout(manifest) -> LinearLayout:
 
 
 def reduce_linear(manifest, raw) -> ReducedLinearSystem:
-    """Reduce the raw output of a model's generated ``linear`` function."""
+    """Reduce the raw output of a model's generated ``linear`` function to the
+    independent coordinates and speeds (exactly; no finite differences).
+
+    Parameters
+    ----------
+    manifest : dict
+        The model's generated manifest.
+    raw : numpy.ndarray
+        The flat output of ``linear`` at a steady motion (q0, u0).
+
+    Returns
+    -------
+    ReducedLinearSystem
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If the point is not a steady motion (the constraint forces cannot
+        balance the forcing; the residual is given in N).
+    """
     lay = layout(manifest)
     n, m, n_hol = lay.n, lay.m, lay.n_hol
     dep_q, dep_u, ind_q, ind_u = lay.dep_q, lay.dep_u, lay.ind_q, lay.ind_u
