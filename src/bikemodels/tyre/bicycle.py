@@ -38,12 +38,30 @@ VXLOW = 1.0  # m/s
 
 
 def load_bicycle_tyre() -> TyreProperties:
-    """The shipped 47-622 trekking tyre (MF 5.2)."""
+    """The shipped 47-622 trekking tyre.
+
+    Returns
+    -------
+    ~bikemodels.tyre.tir.TyreProperties
+        The property file :data:`BICYCLE_TYRE_PATH` (MF 5.2, SI units), read.
+    """
     return read_tir(BICYCLE_TYRE_PATH)
 
 
 def derive_bicycle_tyre() -> TyreProperties:
-    """Build the shipped tyre from the constants above and the fits."""
+    """Build the shipped tyre from this module's constants and the fits.
+
+    Radius, radial stiffness and damping of Maier et al. (2017) Table 2; Fx0
+    fitted to Burckhardt's dry-asphalt curve (the "good" grip) over
+    :data:`~bikemodels.tyre.fit.BICYCLE_LOADS`; the grips' scaling factors
+    fitted per grip. Takes a few seconds (the fits).
+
+    Returns
+    -------
+    ~bikemodels.tyre.tir.TyreProperties
+        The property file as it should be written, its comment header listing
+        every value and the fit quality (path ``<derived>``).
+    """
     model = {"PROPERTY_FILE_FORMAT": "PAC2002", "FITTYP": 6, "USE_MODE": 11,
              "LONGVL": LONGVL, "VXLOW": VXLOW}
     dimension = {"UNLOADED_RADIUS": UNLOADED_RADIUS, "WIDTH": WIDTH,

@@ -35,7 +35,24 @@ __all__ = ["Burckhardt", "Grip", "SURFACES", "GRIPS", "burckhardt_mu",
 
 @dataclass(frozen=True)
 class Burckhardt:
-    """One adhesion-slip curve ``mu(s) = c1 (1 - exp(-c2 s)) - c3 s``."""
+    """One adhesion-slip curve ``mu(s) = c1 (1 - exp(-c2 s)) - c3 s`` (Burckhardt 1993).
+
+    Parameters
+    ----------
+    c1 : float
+        Curve height, > 0 (dimensionless).
+    c2 : float
+        Curve shape, > 0 (per unit slip).
+    c3 : float
+        Linear fall-off after the peak, >= 0 (dimensionless).
+    name : str, optional
+        A label (the surface).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the coefficient that is not finite or out of its range.
+    """
 
     c1: float
     c2: float
@@ -51,7 +68,23 @@ class Burckhardt:
                                           f"got {value!r}")
 
     def mu(self, s):
-        """Adhesion coefficient at braking slip ``s`` in [0, 1]."""
+        """The adhesion coefficient at a braking slip.
+
+        Parameters
+        ----------
+        s : float or array_like
+            Braking slip in [0, 1] (s = -kappa, ISO-W; 1 is a locked wheel).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            mu = Fx / Fz (dimensionless), broadcast over ``s``.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``s`` if it is not finite or outside [0, 1].
+        """
         s = finite("s", s)
         if np.any((s < 0.0) | (s > 1.0)):
             raise ParameterError("s", "braking slip must lie in [0, 1] (s = -kappa)")
@@ -92,7 +125,23 @@ SURFACES = {
 
 
 def surface(name_or_curve) -> Burckhardt:
-    """A Burckhardt curve from a SURFACES name, a GRIPS name, or itself."""
+    """A Burckhardt curve by name.
+
+    Parameters
+    ----------
+    name_or_curve : str or Burckhardt or Grip
+        A key of :data:`SURFACES` or :data:`GRIPS`, or a curve or grip itself.
+
+    Returns
+    -------
+    Burckhardt
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``surface``, for an unknown name (the message lists the known
+        ones).
+    """
     if isinstance(name_or_curve, Burckhardt):
         return name_or_curve
     if isinstance(name_or_curve, Grip):
@@ -107,19 +156,58 @@ def surface(name_or_curve) -> Burckhardt:
 
 
 def burckhardt_mu(s, surface_name):
-    """Adhesion coefficient at braking slip ``s`` on a surface or grip (by name)."""
+    """The adhesion coefficient at a braking slip on a named surface or grip.
+
+    Parameters
+    ----------
+    s : float or array_like
+        Braking slip in [0, 1] (s = -kappa).
+    surface_name : str or Burckhardt or Grip
+        As for :func:`surface`.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        mu (dimensionless).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        For an unknown surface, or ``s`` not finite or outside [0, 1].
+    """
     return surface(surface_name).mu(s)
 
 
 def from_characteristics(mu_adhesion, critical_slip, mu_sliding, name="") -> Burckhardt:
-    """The Burckhardt curve whose peak mu_adhesion lies at slip critical_slip
-    and whose locked-wheel value is mu_sliding (0 < critical_slip < 1,
-    0 < mu_sliding < mu_adhesion).
+    """The Burckhardt curve through a road's three characteristic numbers
+    (Maier et al. 2017): its peak ``mu_adhesion`` at ``critical_slip`` and its
+    locked-wheel value ``mu_sliding``.
 
     From dmu/ds(s_c) = 0: c3 = c1 c2 exp(-c2 s_c). Then
     mu(s_c) = c1 (1 - exp(-c2 s_c)(1 + c2 s_c)) and
     mu(1) = c1 (1 - exp(-c2) - c2 exp(-c2 s_c)); their ratio fixes c2 (one
     root, found by bisection), then c1 and c3 follow.
+
+    Parameters
+    ----------
+    mu_adhesion : float
+        Peak adhesion coefficient mu_x,A, > 0.
+    critical_slip : float
+        Braking slip lambda_B,c of the peak, strictly between 0 and 1.
+    mu_sliding : float
+        Locked-wheel coefficient mu_x,S, between 0 and ``mu_adhesion``.
+    name : str, optional
+        A label for the curve.
+
+    Returns
+    -------
+    Burckhardt
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the number out of range, or ``mu_sliding`` when no Burckhardt
+        curve has that ratio with its peak at ``critical_slip``.
     """
     mu_a, s_c, mu_s = float(mu_adhesion), float(critical_slip), float(mu_sliding)
     if not (math.isfinite(mu_a) and mu_a > 0.0):

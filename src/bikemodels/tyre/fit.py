@@ -117,7 +117,30 @@ class FitResult:
 
 
 def fit_errors(tyre, target, fz=BICYCLE_LOADS, kappa=None):
-    """r(kappa, Fz) of the module docstring, shape (len(fz), len(kappa))."""
+    """The fit's relative errors r(kappa, Fz) of the module docstring: how far the
+    tyre's Fx0 / Fz lies from the Burckhardt curve, as a fraction of its peak.
+
+    Parameters
+    ----------
+    tyre : ~bikemodels.tyre.magic_formula.MagicFormula
+        The tyre.
+    target : Burckhardt or Grip or str
+        The curve (a SURFACES or GRIPS name, or a curve or grip).
+    fz : array_like, optional
+        Vertical loads [N], positive; default :data:`BICYCLE_LOADS`.
+    kappa : array_like, optional
+        Braking slips in [-1, 0] (ISO-W); default 201 points.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (len(fz), len(kappa)), dimensionless.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``surface``, ``fz`` or ``kappa`` when it is not valid.
+    """
     curve = surface(target)
     fz, kappa = _grid(fz, kappa)
     fx = tyre.fx0(kappa[None, :], fz[:, None])
@@ -126,10 +149,7 @@ def fit_errors(tyre, target, fz=BICYCLE_LOADS, kappa=None):
 
 def fit_mf_to_burckhardt(tyre, target, keys=None, fz=BICYCLE_LOADS, kappa=None,
                          bounds=None, braking=False, shift_limit=SHIFT_LIMIT) -> FitResult:
-    """Fit the coefficients ``keys`` of ``tyre`` (a MagicFormula used as
-    template) to the Burckhardt curve ``target`` (a Burckhardt, a Grip, or a
-    SURFACES/GRIPS name) over the loads ``fz`` [N] and braking slips
-    ``kappa`` [-1, 0].
+    """Fit Magic Formula coefficients to a Burckhardt adhesion-slip curve.
 
     ``braking=False`` (default): least squares of the coefficients ``keys``
     (default :data:`SHAPE_KEYS`) over ``kappa`` (default 201 points in
@@ -149,6 +169,37 @@ def fit_mf_to_burckhardt(tyre, target, keys=None, fz=BICYCLE_LOADS, kappa=None,
     kappa = 0 give a driving peak of about (1 + 2 shift_limit) times the
     braking peak. A template with load-dependent shape terms (PDX2, PKX2,
     PKX3, PEX2, PEX3, PHX2) must have them in ``keys`` (or at 0).
+
+    Parameters
+    ----------
+    tyre : ~bikemodels.tyre.magic_formula.MagicFormula
+        The template: its other coefficients are kept.
+    target : Burckhardt or Grip or str
+        The curve (a SURFACES or GRIPS name, or a curve or grip).
+    keys : iterable of str, optional
+        The TIR coefficients to fit.
+    fz : array_like, optional
+        Vertical loads [N], positive; default :data:`BICYCLE_LOADS`.
+    kappa : array_like, optional
+        Braking slips in [-1, 0] (ISO-W).
+    bounds : dict, optional
+        ``{key: (lo, hi)}`` over the defaults of the fit.
+    braking : bool, optional
+        The braking-side minimax fit (above).
+    shift_limit : float or None, optional
+        Bound of the vertical shift, a fraction of mu_peak Fz.
+
+    Returns
+    -------
+    FitResult
+        The fitted coefficients, the fitted tyre, and the largest and RMS
+        errors (fractions of the peak).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``tyre``, ``surface``, ``keys``, ``fz`` or ``kappa`` when it is
+        not valid.
     """
     if braking:
         return _fit_braking(tyre, target, BRAKING_KEYS if keys is None else keys, fz, kappa,
@@ -361,10 +412,31 @@ def _clip(x, lower, upper):
 
 
 def grip_scaling(tyre, grip, fz=BICYCLE_LOADS) -> dict:
-    """Scaling factors {LMUX, LKX, LEX, LCX} that make ``tyre`` follow the
-    road ``grip`` (a GRIPS name or a Grip). Taken from the property file's
-    ``[BIKEMODELS_GRIPS]`` section (keys ``GOOD_LMUX`` ...) if it has them,
-    else fitted to the grip's Burckhardt curve over ``fz``."""
+    """The scaling factors that make a tyre follow a road grip.
+
+    Taken from the property file's ``[BIKEMODELS_GRIPS]`` section (keys
+    ``GOOD_LMUX`` ...) if it has them, else fitted to the grip's Burckhardt
+    curve over ``fz`` (with Cx = PCX1 LCX kept in [1, 2]).
+
+    Parameters
+    ----------
+    tyre : ~bikemodels.tyre.magic_formula.MagicFormula
+        The tyre.
+    grip : str or Grip
+        A :data:`~bikemodels.tyre.burckhardt.GRIPS` name or a grip.
+    fz : array_like, optional
+        Vertical loads [N] of the fit; default :data:`BICYCLE_LOADS`.
+
+    Returns
+    -------
+    dict
+        ``{"LMUX": ..., "LKX": ..., "LEX": ..., "LCX": ...}`` (dimensionless).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``grip`` (unknown) or ``fz`` (not positive loads).
+    """
     if isinstance(grip, str):
         if grip not in GRIPS:
             raise ParameterError("grip", f"unknown grip {grip!r}; known: {', '.join(GRIPS)}")

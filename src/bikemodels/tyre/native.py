@@ -22,7 +22,28 @@ OUTPUTS = ("fx0", "kxk", "sigma_kappa")  # the generated functions' output slots
 
 
 class NativeMagicFormula:
-    """Fx0, Kxk and the relaxation length of one tyre, in generated C."""
+    """Fx0, Kxk and the relaxation length of one tyre, in generated C.
+
+    Parameters
+    ----------
+    tyre : ~bikemodels.tyre.magic_formula.MagicFormula
+        The tyre (MF 5.2, 6.1 or 6.2 pure longitudinal slip).
+
+    Attributes
+    ----------
+    version : str
+        The Magic Formula version.
+    keys : tuple of str
+        The coefficient slots of the generated program, in order.
+    default_pressure : float or None
+        Inflation pressure [Pa] used when none is given.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If the tyre uses what the generated functions do not (LMUV, another
+        A_mu) or lacks a coefficient they need.
+    """
 
     def __init__(self, tyre: MagicFormula):
         c = tyre.coefficients
@@ -67,8 +88,33 @@ class NativeMagicFormula:
         return k.shape, np.column_stack([k.ravel(), f.ravel(), pr.ravel()]), pr
 
     def evaluate(self, kappa, fz, pressure=None, outputs=OUTPUTS):
-        """The ``outputs`` (a subset of fx0 [N], kxk [N], sigma_kappa [m], in
-        that order by default) broadcast over the inputs, as a tuple."""
+        """Fx0, Kxk and the relaxation length per point, broadcast over the inputs.
+
+        Parameters
+        ----------
+        kappa : float or array_like
+            Longitudinal slip (ISO-W), within the library's limits.
+        fz : float or array_like
+            Vertical load [N], within the library's limits.
+        pressure : float or array_like, optional
+            Inflation pressure [Pa] (MF 6.x only); default the file's.
+        outputs : sequence of str, optional
+            A subset of ``fx0`` [N], ``kxk`` [N] (slip stiffness dFx0/dkappa at
+            kappa = 0) and ``sigma_kappa`` [m], in the order wanted.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            One array per output, in the broadcast shape.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming an unknown output, the file key missing for the relaxation
+            length, an input out of range, or ``fz`` where the formula overflows.
+        ~bikemodels.errors.BikemodelsError
+            If a pressure is given to an MF 5.2 tyre.
+        """
         unknown = [o for o in outputs if o not in OUTPUTS]
         if unknown:
             raise ParameterError("outputs", f"{unknown[0]!r} is not one of {', '.join(OUTPUTS)}")
@@ -100,11 +146,35 @@ class NativeMagicFormula:
                                            f"fz = {fz[row]:.6g} N with this tyre's coefficients")
 
     def fx0(self, kappa, fz, pressure=None, threads=1):
-        """Pure-slip longitudinal force Fx0 [N], as MagicFormula.fx0.
+        """The pure-slip longitudinal force Fx0, as ``MagicFormula.fx0``.
 
-        Fx0 alone, by the batched loop of generated/tyre_mf_batch.c (SIMD
-        where the build allows, no GIL, no per-point Python); ``threads``
-        splits the points over that many threads."""
+        Fx0 alone, by the batched loop of generated/tyre_mf_batch.c (SIMD where
+        the build allows, no GIL, no per-point Python).
+
+        Parameters
+        ----------
+        kappa : float or array_like
+            Longitudinal slip (ISO-W), within the library's limits.
+        fz : float or array_like
+            Vertical load [N], within the library's limits.
+        pressure : float or array_like, optional
+            Inflation pressure [Pa] (MF 6.x only); default the file's.
+        threads : int, optional
+            Split the points over that many threads, >= 1.
+
+        Returns
+        -------
+        numpy.ndarray
+            Fx0 [N] in the broadcast shape (ISO-W: negative when braking).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming an input out of range, ``threads`` below 1, or ``fz`` where the
+            formula overflows.
+        ~bikemodels.errors.BikemodelsError
+            If a pressure is given to an MF 5.2 tyre.
+        """
         kappa, fz = self._tyre._slip(kappa), self._tyre._load(fz)
         if self.version == "5.2":
             if pressure is not None:

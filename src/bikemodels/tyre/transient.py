@@ -56,20 +56,75 @@ SECANT_MIN = 1e-3  # floor of the secant ratio r (keeps sigma_eff > 0 for any MF
 
 
 def slip_velocity(vx, omega, effective_radius):
-    """Longitudinal slip speed Vsx = Vx - Omega Re [m/s] (> 0 when braking)."""
+    """The longitudinal slip speed of the contact point, Vsx = Vx - Omega Re (ISO-W).
+
+    Parameters
+    ----------
+    vx : float or array_like
+        Forward speed of the wheel centre [m/s].
+    omega : float or array_like
+        Wheel spin rate [rad/s], positive rolling forward.
+    effective_radius : float or array_like
+        Effective rolling radius Re [m].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Vsx [m/s], > 0 when braking.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument that is not finite.
+    """
     return finite("vx", vx) - finite("omega", omega) * finite("effective_radius", effective_radius)
 
 
 def kinematic_slip(vx, vsx, v_low):
-    """Steady-state slip -Vsx / smooth_abs(Vx, v_low): -Vsx/|Vx| above v_low,
-    finite (and 0 for a stopped, locked wheel) below it."""
+    """The steady-state slip -Vsx / smooth_abs(Vx, v_low).
+
+    -Vsx / |Vx| above ``v_low``; finite (and 0 for a stopped, locked wheel)
+    below it.
+
+    Parameters
+    ----------
+    vx : float or array_like
+        Forward speed [m/s].
+    vsx : float or array_like
+        Slip speed [m/s] (:func:`slip_velocity`).
+    v_low : float
+        Speed [m/s], > 0, below which |Vx| is smoothed.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        kappa (dimensionless; -1 a locked wheel at speed).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument that is not finite, or ``v_low`` not positive.
+    """
     v_low = positive_scalar("v_low", v_low, "m/s")
     return -finite("vsx", vsx) / smooth_abs(finite("vx", vx), v_low)
 
 
 def low_speed_weight(vx, v_low):
-    """w = (1 + cos(pi |Vx| / v_low)) / 2 below v_low, 0 above: the blend of
-    the low-speed damping term."""
+    """The blend of the low-speed damping term, w = (1 + cos(pi |Vx| / v_low)) / 2
+    below ``v_low``, 0 above (Pacejka 2012 ch. 7).
+
+    Parameters
+    ----------
+    vx : float or array_like
+        Forward speed [m/s].
+    v_low : float
+        Speed [m/s] where the damping fades out.
+
+    Returns
+    -------
+    numpy.ndarray
+        w in [0, 1] (dimensionless).
+    """
     a = np.abs(vx)
     return np.where(a < v_low, 0.5 * (1.0 + np.cos(np.pi * np.minimum(a / v_low, 1.0))), 0.0)
 
@@ -80,6 +135,36 @@ class TransientSlip:
     In an ODE, carry ``kappa_t`` (kappa') as a state, start it at
     :meth:`steady_state`, integrate :meth:`rate` and take the force from
     :meth:`fx`. Everything broadcasts over numpy arrays.
+
+    Parameters
+    ----------
+    tyre : ~bikemodels.tyre.magic_formula.MagicFormula
+        The tyre.
+    v_low : float, optional
+        Speed [m/s] below which |Vx| is smoothed and the low-speed damping
+        acts; default the file's VXLOW (1 m/s if it is 0).
+    sigma_min : float, optional
+        Floor of the effective relaxation length [m].
+    low_speed_damping : float, optional
+        Factor c of the low-speed damping, >= 0 (0 turns it off).
+    slip_dependent : bool, optional
+        Scale the relaxation length by the secant ratio (True) or use the
+        plain load-dependent length.
+    pressure : float, optional
+        Inflation pressure [Pa] for the pressure terms; default the file's
+        nominal one.
+
+    Attributes
+    ----------
+    kinematic : bool
+        True when the tyre has no relaxation data: the slip is then the
+        kinematic one and the state is unused.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``tyre``, ``v_low``, ``sigma_min`` or ``low_speed_damping`` when
+        it is not valid.
     """
 
     def __init__(self, tyre: MagicFormula, v_low=None, sigma_min=1e-3, low_speed_damping=1.0,
@@ -100,11 +185,48 @@ class TransientSlip:
         self.kinematic = not sigma_nominal > 0.0
 
     def steady_state(self, vx, vsx):
-        """The kinematic slip, the state's equilibrium: a start value."""
+        """The state's equilibrium, the kinematic slip: a start value.
+
+        Parameters
+        ----------
+        vx, vsx : float or array_like
+            Forward speed and slip speed [m/s].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            kappa' (dimensionless).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the argument that is not finite.
+        """
         return kinematic_slip(vx, vsx, self.v_low)
 
     def relaxation_length(self, kappa_t, fz):
-        """sigma_eff [m]: sigma(Fz) times the secant ratio, floored at sigma_min."""
+        """The effective relaxation length sigma_eff.
+
+        sigma(Fz) of the file (MF 5.2 PTX1..3, MF 6.x Kxk / Cx) times the secant
+        ratio when slip dependent, floored at ``sigma_min``.
+
+        Parameters
+        ----------
+        kappa_t : float or array_like
+            The slip state kappa'.
+        fz : float or array_like
+            Vertical load [N] (negative values count as 0).
+
+        Returns
+        -------
+        numpy.ndarray
+            sigma_eff [m].
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the argument that is not finite.
+        """
         kappa_t = finite("kappa_t", kappa_t)
         fz = np.maximum(finite("fz", fz), 0.0)
         sigma = self.tyre.relaxation_length(fz, self.pressure)
@@ -113,7 +235,28 @@ class TransientSlip:
         return np.maximum(sigma, self.sigma_min)
 
     def rate(self, kappa_t, vx, vsx, fz):
-        """d kappa'/dt [1/s] = (-Vsx - V(Vx) kappa') / sigma_eff (0 if kinematic)."""
+        """The state's rate, d kappa'/dt = (-Vsx - V(Vx) kappa') / sigma_eff.
+
+        Parameters
+        ----------
+        kappa_t : float or array_like
+            The slip state kappa'.
+        vx, vsx : float or array_like
+            Forward speed and slip speed [m/s].
+        fz : float or array_like
+            Vertical load [N].
+
+        Returns
+        -------
+        numpy.ndarray
+            d kappa'/dt [1/s]; 0 for a kinematic tyre.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the argument that is not finite, or ``vx`` when the rate
+            overflows (speeds beyond 1e300 m/s).
+        """
         kappa_t = finite("kappa_t", kappa_t)
         vx, vsx = finite("vx", vx), finite("vsx", vsx)
         if self.kinematic:
@@ -127,8 +270,28 @@ class TransientSlip:
         return rate
 
     def effective_slip(self, kappa_t, vx, vsx):
-        """The slip the Magic Formula sees: kappa' plus the low-speed damping
-        term, or the kinematic slip if the tyre has no relaxation data."""
+        """The slip the Magic Formula sees.
+
+        kappa' plus the low-speed damping term, or the kinematic slip if the tyre
+        has no relaxation data.
+
+        Parameters
+        ----------
+        kappa_t : float or array_like
+            The slip state kappa'.
+        vx, vsx : float or array_like
+            Forward speed and slip speed [m/s].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            kappa (dimensionless).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the argument that is not finite.
+        """
         vx, vsx = finite("vx", vx), finite("vsx", vsx)
         if self.kinematic:
             return kinematic_slip(vx, vsx, self.v_low)
@@ -136,7 +299,30 @@ class TransientSlip:
         return finite("kappa_t", kappa_t) - damping
 
     def fx(self, kappa_t, vx, vsx, fz, lmux=None):
-        """Longitudinal force [N] for the state kappa' (see effective_slip)."""
+        """The longitudinal force for the state kappa' (:meth:`effective_slip` into
+        the pure-slip Magic Formula).
+
+        Parameters
+        ----------
+        kappa_t : float or array_like
+            The slip state kappa'.
+        vx, vsx : float or array_like
+            Forward speed and slip speed [m/s].
+        fz : float or array_like
+            Vertical load [N].
+        lmux : float or array_like, optional
+            Friction scaling LMUX (road grip); default the file's.
+
+        Returns
+        -------
+        numpy.ndarray
+            Fx [N] (ISO-W: negative when braking).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the argument that is not finite or out of range.
+        """
         kappa = self.effective_slip(kappa_t, vx, vsx)
         return self.tyre.fx0(kappa, fz, pressure=self.pressure, lmux=lmux, vx=vx)
 

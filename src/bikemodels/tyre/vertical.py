@@ -20,12 +20,33 @@ __all__ = ["vertical_force", "deflection"]
 
 
 def vertical_force(deflection, deflection_rate, stiffness, damping):
-    """Return ``(fz, in_contact)``, broadcast over the inputs.
+    """The vertical tyre force of a radial spring and damper that can push but
+    never pull, broadcast over the inputs.
 
-    ``deflection`` [m] (positive = compressed), ``deflection_rate`` [m/s],
-    ``stiffness`` [N/m] > 0, ``damping`` [N s/m] >= 0. ``fz`` [N] is >= 0;
-    ``in_contact`` is False where the wheel has lifted off (deflection <= 0),
-    and there ``fz`` is exactly 0.
+    Parameters
+    ----------
+    deflection : float or array_like
+        Radial deflection [m], positive when compressed.
+    deflection_rate : float or array_like
+        Its rate [m/s].
+    stiffness : float or array_like
+        Radial stiffness c_z [N/m], > 0.
+    damping : float or array_like
+        Radial damping d_z [N s/m], >= 0.
+
+    Returns
+    -------
+    fz : numpy.ndarray
+        Vertical force [N], >= 0; exactly 0 where the wheel has lifted off.
+    in_contact : numpy.ndarray of bool
+        False where the deflection is <= 0.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument that is not finite, a stiffness that is not
+        positive, a negative damping, or ``deflection`` when the force
+        overflows.
     """
     delta = _finite("deflection", deflection)
     rate = _finite("deflection_rate", deflection_rate)
@@ -45,8 +66,26 @@ def vertical_force(deflection, deflection_rate, stiffness, damping):
 
 
 def deflection(centre_height, unloaded_radius):
-    """Radial deflection [m] of a wheel whose centre is ``centre_height`` [m]
-    above a flat road: ``R0 - h`` (negative when the wheel is in the air)."""
+    """The radial deflection of a wheel above a flat road, R0 - h.
+
+    Parameters
+    ----------
+    centre_height : float or array_like
+        Height of the wheel centre above the road [m].
+    unloaded_radius : float
+        Unloaded radius R0 [m], > 0.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Deflection [m]; negative when the wheel is in the air.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``unloaded_radius`` if it is not a positive length, or
+        ``centre_height`` if it is not finite.
+    """
     r0 = float(unloaded_radius)
     if not (np.isfinite(r0) and r0 > 0.0):
         raise ParameterError("unloaded_radius", f"must be a positive length, got {r0!r}")
