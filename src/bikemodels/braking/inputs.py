@@ -40,7 +40,29 @@ TIME_UNITS = {"s": 1.0, "ms": 1e-3}
 
 @dataclass(frozen=True)
 class PressureSeries:
-    """Front (and rear) line pressure [Pa] at times [s] from the start of braking."""
+    """Front (and rear) brake line pressure at times from the start of braking;
+    linear between samples.
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times [s] from the start of braking: at least two, from 0 on,
+        strictly increasing, at least MIN_INTERVAL apart, at most MAX_DURATION.
+    front : array_like
+        Front line pressure [Pa] per time, in [0, MAX_PRESSURE].
+    rear : array_like, optional
+        Rear line pressure [Pa] per time; None brakes the front only.
+    name : str, optional
+        A label (a file name, the trapezoid).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``pressure``: too few or too many samples, times not finite,
+        not increasing, before 0, too close or too long, a pressure missing,
+        not finite, negative, above MAX_PRESSURE, or ramping faster than
+        MAX_RATE (the message gives the samples).
+    """
 
     time: np.ndarray
     front: np.ndarray
@@ -87,10 +109,23 @@ class PressureSeries:
 
     @property
     def duration(self) -> float:
+        """The time of the last sample [s]."""
         return float(self.time[-1])
 
     def at(self, t):
-        """(front, rear) pressure [Pa] at braking time t (0 before the series)."""
+        """The pressures at a braking time.
+
+        Parameters
+        ----------
+        t : float
+            Time from the start of braking [s].
+
+        Returns
+        -------
+        front, rear : float
+            Line pressures [Pa]; 0 before the series (and rear 0 without a rear
+            column), the last values after it.
+        """
         if t < self.time[0]:
             return 0.0, 0.0
         front = float(np.interp(t, self.time, self.front))
@@ -98,6 +133,13 @@ class PressureSeries:
         return front, rear
 
     def breakpoints(self):
+        """The sample times, where the pressure's slope may jump.
+
+        Returns
+        -------
+        list of float
+            Times [s] (the manoeuvre's integrator restarts across them).
+        """
         return [float(x) for x in self.time]
 
 
@@ -113,17 +155,55 @@ def _ramp(t, v, k):
 
 
 def steepest_ramp(t, v):
-    """The first interval k whose ramp is above MAX_RATE, or None. The
-    intervals are taken 2 TRAPEZOID_STEP longer: the trapezoid's step from
-    the rise to the hold shortens its fall by one (and roundoff)."""
+    """The first interval whose ramp is faster than MAX_RATE.
+
+    The intervals are taken 2 TRAPEZOID_STEP longer: the trapezoid's step from
+    the rise to the hold shortens its fall by one (and roundoff).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times [s], increasing.
+    v : numpy.ndarray
+        Pressures [Pa] at them.
+
+    Returns
+    -------
+    int or None
+        The index k of the interval t[k]..t[k+1], or None if none is too steep.
+    """
     slack = 2 * TRAPEZOID_STEP
     steep = np.nonzero(np.abs(np.diff(v)) > MAX_RATE * (np.diff(t) + slack))[0]
     return int(steep[0]) if steep.size else None
 
 
 def trapezoid(rate, level, hold, release=None, rear_level=0.0) -> PressureSeries:
-    """Rise at ``rate`` [Pa/s] to ``level`` [Pa], hold ``hold`` [s], then fall
-    at ``release`` [Pa/s] (default: as fast as the rise) to zero."""
+    """A trapezoid pressure profile: rise, hold, fall to zero.
+
+    Parameters
+    ----------
+    rate : float
+        Rise rate [Pa/s], > 0 and at most MAX_RATE.
+    level : float
+        Pressure held [Pa], in [0, MAX_PRESSURE].
+    hold : float
+        Hold time [s], >= 0.
+    release : float, optional
+        Fall rate [Pa/s], > 0; default as fast as the rise.
+    rear_level : float, optional
+        Rear pressure [Pa] held from the start to the end of the fall, in
+        [0, MAX_PRESSURE]; 0 brakes the front only.
+
+    Returns
+    -------
+    PressureSeries
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument that is not a finite number, or out of its range
+        (a level reached in under 2 ns is named ``level``).
+    """
     for name, value in (("rate", rate), ("level", level), ("hold", hold)):
         if isinstance(value, bool) or not isinstance(value, numbers.Real) \
                 or not math.isfinite(value):
@@ -170,7 +250,24 @@ def trapezoid(rate, level, hold, release=None, rear_level=0.0) -> PressureSeries
 
 
 def parse_trapezoid(text: str) -> PressureSeries:
-    """``RATE,LEVEL,HOLD[,RELEASE]`` in bar/s, bar, s, bar/s (the CLI form)."""
+    """A trapezoid from the command line's ``RATE,LEVEL,HOLD[,RELEASE]``
+    (bar/s, bar, s, bar/s).
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"700,100,1"``.
+
+    Returns
+    -------
+    PressureSeries
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``pressure`` if it is not three or four numbers, else as for
+        :func:`trapezoid`.
+    """
     parts = [p.strip() for p in text.split(",")]
     if len(parts) not in (3, 4):
         raise ParameterError("pressure", f"trapezoid needs RATE,LEVEL,HOLD[,RELEASE] "
@@ -186,10 +283,32 @@ def parse_trapezoid(text: str) -> PressureSeries:
 
 
 def time_or_pressure_column(key, unit, path, line):
-    """("time" | "front" | "rear", factor to SI) of a column named ``key``
-    (lower case) with ``unit``, or None for a column of another name; an
-    unknown unit is a FileFormatError naming the line (pressure inputs and
-    measurements read these columns alike)."""
+    """What a CSV column of pressure inputs and measurements holds.
+
+    Parameters
+    ----------
+    key : str
+        The column's name, lower case (``time``, ``pressure``, ``front
+        pressure``, ``rear pressure`` ...).
+    unit : str
+        Its unit, as in the header's brackets (:data:`TIME_UNITS`,
+        :data:`PRESSURE_UNITS`).
+    path : str or os.PathLike
+        The file, for messages.
+    line : int
+        The header's line, for messages.
+
+    Returns
+    -------
+    tuple or None
+        (``"time"``, ``"front"`` or ``"rear"``; factor to SI), or None for a
+        column of another name.
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file and line, for an unknown time or pressure unit.
+    """
     unit_key = unit.strip().lower()
     if key == "time":
         if unit_key not in TIME_UNITS:
@@ -214,7 +333,28 @@ def _column(name, unit, path, line):
 
 
 def read_pressure_csv(path) -> PressureSeries:
-    """A pressure series from a CSV file (see the module docstring)."""
+    """A pressure series from a CSV file (see the module docstring); time 0 is
+    its first row.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    PressureSeries
+        Named after the file.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``path`` if it is not a file name.
+    ~bikemodels.errors.FileFormatError
+        Naming the file and line: unreadable, too large, an unknown column or
+        unit, a value that is not a finite number, fewer than two rows, time
+        not increasing, a negative pressure or a ramp faster than MAX_RATE.
+    """
     path = file_path(path)
     data, lines = read_unit_csv(
         path, MAX_FILE_BYTES, "inputs.MAX_FILE_BYTES",
@@ -225,9 +365,30 @@ def read_pressure_csv(path) -> PressureSeries:
 
 
 def series_from_columns(path, data, lines) -> PressureSeries:
-    """The pressure series of columns read by read_unit_csv (keys "time",
-    "front", optionally "rear"; ``lines``: each row's file line), its rows
-    checked as a pressure file's are. Also the pressure of a measurement."""
+    """The pressure series of columns read by
+    :func:`~bikemodels.files.read_unit_csv`, its rows checked as a pressure
+    file's are (also the pressure of a measurement).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file, for messages.
+    data : dict
+        Columns in SI: ``time`` [s], ``front`` [Pa], optionally ``rear`` [Pa].
+    lines : list of int
+        Each row's file line.
+
+    Returns
+    -------
+    PressureSeries
+        Shifted so the first row is time 0.
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file and line: fewer than two rows, time not increasing, a
+        negative pressure or a ramp faster than MAX_RATE.
+    """
     t = data["time"]
     if t.size < 2:
         raise FileFormatError(path, None, "needs at least two rows of data")
@@ -250,7 +411,25 @@ def series_from_columns(path, data, lines) -> PressureSeries:
 
 
 def pressure_input(spec: str) -> PressureSeries:
-    """The CLI's --pressure: ``trapezoid:RATE,LEVEL,HOLD[,RELEASE]`` or a CSV path."""
+    """The command line's ``--pressure``.
+
+    Parameters
+    ----------
+    spec : str
+        ``trapezoid:RATE,LEVEL,HOLD[,RELEASE]`` (bar/s, bar, s, bar/s) or the
+        path of a CSV file.
+
+    Returns
+    -------
+    PressureSeries
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        If ``spec`` is not a string, or a trapezoid is not valid.
+    ~bikemodels.errors.FileFormatError
+        For a CSV file that cannot be read (see :func:`read_pressure_csv`).
+    """
     if not isinstance(spec, str):
         raise ParameterError("pressure", f"must be a string, got {spec!r}")
     if spec.startswith("trapezoid:"):

@@ -83,13 +83,42 @@ ANGLES = {"pelvis_angle", "hand_angle", "foot_angle", "head_angle", "elbow_flexi
 
 
 def limits_of(table: str, name: str):
-    """(lowest, highest) of parameter ``name`` in ``table``, or None if unbounded."""
+    """The bounds of one parameter.
+
+    Parameters
+    ----------
+    table : str
+        A key of :data:`LIMITS` (``frame``, ``passive_rider``, ``rider``,
+        ``model``, ``brake``, ``contact``).
+    name : str
+        The parameter.
+
+    Returns
+    -------
+    tuple of float or None
+        (lowest, highest) in SI units (angles in radians), or None if unbounded.
+    """
     return LIMITS[table].get(name)
 
 
 def out_of_range(table: str, name: str, value) -> str | None:
-    """Why ``value`` is not a valid ``name`` of ``table`` (None: it is): not a
-    real finite number, or outside its limits (angles said in degrees)."""
+    """Why a value is not a valid parameter.
+
+    Parameters
+    ----------
+    table : str
+        A key of :data:`LIMITS`.
+    name : str
+        The parameter.
+    value : object
+        The value (SI units, angles in radians).
+
+    Returns
+    -------
+    str or None
+        The reason (not a real finite number, or outside the limits; angles
+        said in degrees), or None if the value is valid.
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         return f"must be a number, got {value!r}"
     if not math.isfinite(value):
@@ -105,7 +134,26 @@ def out_of_range(table: str, name: str, value) -> str | None:
 
 
 def check(table: str, name: str, value) -> float:
-    """``value`` as a float, or a ParameterError naming the parameter."""
+    """A parameter value, checked against its limits.
+
+    Parameters
+    ----------
+    table : str
+        A key of :data:`LIMITS`.
+    name : str
+        The parameter.
+    value : object
+        The value (SI units).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the parameter (see :func:`out_of_range`).
+    """
     why = out_of_range(table, name, value)
     if why:
         raise ParameterError(name, why)
@@ -113,8 +161,27 @@ def check(table: str, name: str, value) -> float:
 
 
 def check_inputs(p_front, p_rear, T_drive, what="plant step"):
-    """The model's inputs [Pa, Pa, N m] as floats: pressures in [0, MAX_PRESSURE],
-    |T_drive| <= MAX_DRIVE_TORQUE; else a ParameterError naming the input."""
+    """The model's inputs, checked.
+
+    Parameters
+    ----------
+    p_front, p_rear : float
+        Brake line pressures [Pa], in [0, ``inputs.MAX_PRESSURE``].
+    T_drive : float
+        Drive torque on the rear wheel [N m], |T_drive| <= MAX_DRIVE_TORQUE.
+    what : str, optional
+        The call, for messages.
+
+    Returns
+    -------
+    tuple of float
+        (p_front, p_rear, T_drive).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the input that is not a finite number or out of range.
+    """
     from .inputs import MAX_PRESSURE
 
     for name, value in (("p_front", p_front), ("p_rear", p_rear)):
@@ -126,7 +193,28 @@ def check_inputs(p_front, p_rear, T_drive, what="plant step"):
 
 
 def check_input(name: str, value, lo: float, hi: float, unit: str) -> float:
-    """A plant input or setting in [lo, hi], else a ParameterError naming it."""
+    """A plant input or setting, checked against its range.
+
+    Parameters
+    ----------
+    name : str
+        The input, for messages.
+    value : object
+        The value.
+    lo, hi : float
+        Its range, inclusive.
+    unit : str
+        Its unit, for messages.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the input that is not a finite number or outside [lo, hi].
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Real) \
             or not math.isfinite(value):
         raise ParameterError(name, f"must be a finite number of {unit}, got {value!r}")

@@ -58,6 +58,43 @@ METHODS = ("native", "Radau", "BDF", "LSODA")
 
 @dataclass
 class Manoeuvre:
+    """The paper's manoeuvre (Maier et al. 2017 section 2.3.4): start,
+    (accelerate,) free roll, brake, stop.
+
+    Parameters
+    ----------
+    speed : float
+        Speed at the start of braking [m/s], in (0, MAX_SPEED].
+    pressure : ~bikemodels.braking.inputs.PressureSeries
+        The brake pressure input; its time 0 is the start of braking.
+    free_roll : float, optional
+        Free rolling before braking [s], in [0, 60].
+    accelerate : bool, optional
+        Reach ``speed`` by a drive torque from standstill (True) instead of
+        starting from the solved steady rolling state (False).
+    drive_torque : float, optional
+        Drive torque while accelerating [N m], in (0, MAX_DRIVE_TORQUE].
+    after : float, optional
+        Simulated time after the input ends [s], in [0, 600].
+    stop_speed : float, optional
+        The run ends below this speed [m/s], in (0, ``speed``].
+    sample_rate : float, optional
+        Output samples per second [Hz], in (0, 1e6].
+    rtol, atol : float, optional
+        Integrator tolerances, in (0, 0.1] (``atol`` scaled per state, see
+        ``tolerances.absolute_tolerances``).
+    stop_at_nose_over : bool, optional
+        End the run at nose-over.
+    sensors : ~bikemodels.braking.sensors.SensorSpec, optional
+        The instruments whose readings the signals include.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the field that is of the wrong type or out of range, or
+        ``sample_rate`` when the run would give more than MAX_OUTPUT_ROWS
+        samples.
+    """
     speed: float  # m/s at the start of braking
     pressure: PressureSeries
     free_roll: float = 0.2  # s
@@ -111,6 +148,28 @@ def _check_number(name, value, lo, hi, unit, low_open=False):
 
 @dataclass
 class BrakingResult:
+    """The result of :func:`run`.
+
+    Attributes
+    ----------
+    signals : pandas.DataFrame
+        Time series at the sample rate (SI units; ``signals.attrs["units"]``
+        gives each column's).
+    events : dict
+        Front lock-up, rear lift-off and landing, nose-over and standstill,
+        with their times [s] and states.
+    summary : dict
+        The run's key numbers (stopping distance, final speed, peak
+        deceleration, the static loads; see
+        :func:`bikemodels.braking.signals.summary`).
+    stats : dict
+        Integrator counts, the simulated and wall times [s] and what ended the
+        run.
+    equilibrium : ~bikemodels.braking.model.Equilibrium
+        The static equilibrium the run started from.
+    states : numpy.ndarray
+        The reduced states at ``signals.time``.
+    """
     signals: pd.DataFrame
     events: dict
     summary: dict
@@ -119,6 +178,13 @@ class BrakingResult:
     states: np.ndarray = field(repr=False, default=None)  # reduced states at signals.time
 
     def to_dict(self):
+        """The result as plain data (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``events``, ``summary`` and every signal as a list of floats.
+        """
         return {"events": self.events, "summary": self.summary,
                 "signals": {c: [float(x) for x in self.signals[c]] for c in self.signals}}
 
@@ -229,13 +295,36 @@ def _start(model, m, stats):
 
 
 def run(model: BrakingModel, manoeuvre: Manoeuvre, method="native") -> BrakingResult:
-    """Integrate the manoeuvre; time series, events and summary.
+    """Integrate the manoeuvre: time series, events and summary.
 
     ``method="native"``: SUNDIALS CVODE (BDF) in C with the input table
-    interpolated in C and the events located by the integrator, no Python
-    per step. ``"Radau"``, ``"BDF"``, ``"LSODA"``: scipy's integrator on
-    the native right-hand side (one Python call per evaluation; the
-    baseline of bench/bench_braking.py)."""
+    interpolated in C and the events located by the integrator, no Python per
+    step. ``"Radau"``, ``"BDF"``, ``"LSODA"``: scipy's integrator on the native
+    right-hand side (one Python call per evaluation; the baseline of
+    bench/bench_braking.py).
+
+    Parameters
+    ----------
+    model : ~bikemodels.braking.model.BrakingModel
+        The bicycle, rider and road.
+    manoeuvre : Manoeuvre
+        Speeds, input and settings of the run.
+    method : str, optional
+        One of :data:`METHODS`.
+
+    Returns
+    -------
+    BrakingResult
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``model``, ``manoeuvre`` or ``method`` when it is of the wrong
+        type or unknown.
+    ~bikemodels.errors.BikemodelsError
+        If the integration fails (the message gives CVODE's or the
+        projection's reason).
+    """
     m = manoeuvre
     if not isinstance(model, BrakingModel):
         raise ParameterError("model", f"must be a BrakingModel, got {type(model).__name__}")

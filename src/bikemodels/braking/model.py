@@ -37,7 +37,35 @@ ACCELERATING_TIME_LIMIT = 60.0  # s
 
 @dataclass
 class Equilibrium:
-    """Static equilibrium at standstill (or the same state rolling at a speed)."""
+    """Static equilibrium at standstill (or the same state rolling at a speed).
+
+    Attributes
+    ----------
+    q : numpy.ndarray
+        Full coordinates (``BrakingModel.coordinate_names``; m, rad).
+    u : numpy.ndarray
+        Full speeds (0 at standstill; m/s, rad/s).
+    wheel_loads : tuple of float
+        (rear, front) tyre vertical forces [N].
+    total_mass : float
+        Bicycle and rider [kg].
+    com_height : float
+        Combined centre of mass above the road [m].
+    com_to_front_contact : float
+        Its horizontal distance behind the front contact [m].
+    com_to_rear_contact : float
+        Its horizontal distance ahead of the rear contact [m].
+    fork_sag : float
+        Fork compression [m].
+    tyre_deflections : tuple of float
+        (rear, front) radial deflections [m].
+    closure_residual : float
+        Largest loop-closure residual [m or rad].
+    g : float
+        Gravitational acceleration of the parameters [m/s^2].
+    slope : float
+        Road gradient of the parameters [rad], positive uphill.
+    """
 
     q: np.ndarray
     u: np.ndarray
@@ -54,6 +82,7 @@ class Equilibrium:
 
     @property
     def wheelbase(self):
+        """Distance between the contacts [m], com_to_front_contact + com_to_rear_contact."""
         return self.com_to_front_contact + self.com_to_rear_contact
 
     @property
@@ -75,7 +104,33 @@ def _check_start_speed(speed):
 
 
 class BrakingModel:
-    """One parameter set of the braking model with its native solver."""
+    """One parameter set of the braking model (Maier et al. 2017: bicycle,
+    passive rider, brakes, tyres, road) with its native solver.
+
+    Parameters
+    ----------
+    parameters : ~bikemodels.braking.parameters.BrakingParameters
+        From :func:`~bikemodels.braking.parameters.assemble`.
+    road : ~bikemodels.braking.road.RoadProfile, optional
+        A road height profile; None is a flat road (of the parameters' slope).
+
+    Attributes
+    ----------
+    coordinate_names : list of str
+        The generated model's coordinates (m, rad).
+    speed_names : list of str
+        Its speeds (m/s, rad/s).
+    state_names : list of str
+        The reduced state the integrators carry.
+    total_mass : float
+        Bicycle and rider [kg].
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``parameters`` or ``road`` when of the wrong type, or the
+        parameter slot the compiled model has and ``parameters`` lacks.
+    """
 
     def __init__(self, parameters: BrakingParameters, road: RoadProfile | None = None):
         if not isinstance(parameters, BrakingParameters):
@@ -107,20 +162,94 @@ class BrakingModel:
 
     @classmethod
     def for_rider(cls, rider="test_rider", grip="good", frame=None, road=None, **kwargs):
+        """The model of a rider on a frame, assembled.
+
+        Parameters
+        ----------
+        rider : ~bikemodels.braking.riders.Rider or str, optional
+            A rider or a shipped rider's name.
+        grip : str, optional
+            A road grip of :data:`bikemodels.tyre.GRIPS`.
+        frame : ~bikemodels.braking.parameters.Frame, optional
+            Default the test bike.
+        road : ~bikemodels.braking.road.RoadProfile, optional
+            A road height profile.
+        **kwargs
+            More arguments of :func:`~bikemodels.braking.parameters.assemble`
+            (``g``, ``slope``, ``brake``, tyre files ...).
+
+        Returns
+        -------
+        BrakingModel
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            As for :func:`~bikemodels.braking.parameters.assemble`.
+        """
         return cls(assemble(rider, frame=frame, grip=grip, **kwargs), road=road)
 
     def index(self, name):
+        """The position of a coordinate (and of its speed) in the full q and u.
+
+        Parameters
+        ----------
+        name : str
+            A coordinate name (``x``, ``pitch``, ``theta_F`` ...).
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        KeyError
+            For an unknown name.
+        """
         return self._i[name]
 
     # -- loops ---------------------------------------------------------
     def closure_residuals(self, q):
-        """All six closures: hand x, z, foot x, z [m], hand and foot angle [rad]."""
+        """The rider's six loop closures at a configuration.
+
+        Parameters
+        ----------
+        q : array_like
+            Full coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            Hand x, z, foot x, z [m], hand and foot angle [rad]: 0 where the loops
+            close.
+        """
         slots = self.native.output_slots("holonomic")
         closures = [slots[name] for name in self.native.manifest["constraints"]["holonomic"]]
         return self.native.evaluate("holonomic", q=q, p=self.p)[closures]
 
     def close_loops(self, q, tol=1e-13, maxit=50):
-        """q with shoulder, elbow, wrist, hip, knee, ankle solved from the six closures."""
+        """Solve the rider's joints from the six closures (Newton in C).
+
+        Parameters
+        ----------
+        q : array_like
+            Full coordinates; shoulder, elbow, wrist, hip, knee and ankle are
+            solved, the others kept.
+        tol : float, optional
+            Tolerance of the closures.
+        maxit : int, optional
+            Most Newton iterations.
+
+        Returns
+        -------
+        numpy.ndarray
+            The closed coordinates.
+
+        Raises
+        ------
+        ~bikemodels.errors.BikemodelsError
+            If the loops do not close there.
+        """
         try:
             return self.native.project(q, self.p, tol=tol, maxit=maxit)
         except ValueError as exc:
@@ -136,20 +265,66 @@ class BrakingModel:
         return self.close_loops(q)
 
     def reduced(self, q, u, x=None):
+        """The reduced state of a full state.
+
+        Parameters
+        ----------
+        q, u : array_like
+            Full coordinates and speeds.
+        x : array_like, optional
+            The tyres' transient slips; default 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            [independent coordinates, independent speeds, x] (``state_names``).
+        """
         x = np.zeros(self.n_x) if x is None else np.asarray(x)
         return np.concatenate([np.asarray(q)[self.ind_q], np.asarray(u)[self.ind_u], x])
 
     def full_speeds(self, q, u_independent_values):
+        """All speeds from the independent ones at a configuration.
+
+        Parameters
+        ----------
+        q : array_like
+            Full coordinates (loops closed).
+        u_independent_values : array_like
+            The independent speeds, in the model's order.
+
+        Returns
+        -------
+        numpy.ndarray
+            Full speeds (m/s, rad/s), the dependent ones solved.
+        """
         u = np.zeros(self.n)
         u[self.ind_u] = u_independent_values
         return self.native.dependent_speeds(q, u, self.p)
 
     def static_equilibrium(self, speed=0.0) -> Equilibrium:
-        """Static equilibrium at standstill, solved (Newton on the accelerations);
-        ``speed`` > 0 returns the same configuration rolling at that speed.
+        """The static equilibrium at standstill, solved (Newton on the
+        accelerations), not waited for.
 
         Solved once per parameter vector: the coordinates are kept with the
-        bytes of ``self.p`` they were solved for (a changed p solves again)."""
+        bytes of ``self.p`` they were solved for (a changed p solves again).
+
+        Parameters
+        ----------
+        speed : float, optional
+            > 0 returns the same configuration rolling at that speed [m/s], in
+            [0, MAX_SPEED].
+
+        Returns
+        -------
+        Equilibrium
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``speed`` when out of range.
+        ~bikemodels.errors.BikemodelsError
+            If no static equilibrium is found.
+        """
         check_input("speed", speed, 0.0, MAX_SPEED, "m/s")
         key = self.p.tobytes()
         if self._static is None or self._static[0] != key:
@@ -239,7 +414,21 @@ class BrakingModel:
         return q
 
     def rolling_state(self, q, speed):
-        """Speeds for rolling at ``speed`` [m/s] without slip in configuration q."""
+        """The speeds of rolling without slip in a configuration.
+
+        Parameters
+        ----------
+        q : array_like
+            Full coordinates.
+        speed : float
+            Forward speed [m/s].
+
+        Returns
+        -------
+        q, u : numpy.ndarray
+            The coordinates and the full speeds (wheel spins speed / rolling
+            radius).
+        """
         tyres = self.native.evaluate("tyres", q=q, u=np.zeros(self.n), p=self.p)
         slots = self.native.output_slots("tyres")
         e = self._pv["e_contact"]
@@ -254,11 +443,23 @@ class BrakingModel:
         return q, self.full_speeds(q, ui)
 
     def road_max_step(self, speed):
-        """Longest variable step [s] on this model's road at ``speed`` [m/s]: a
-        hub crosses at most one piece of the profile per step, so the step
-        that reaches a bump sees it coming (0: no road, no limit). Stepping
-        from a long steady roll straight onto a bump failed CVODE's corrector
-        on undamped runs (tests/braking/test_road.py)."""
+        """The longest variable step on this model's road.
+
+        A hub crosses at most one piece of the profile per step, so the step
+        that reaches a bump sees it coming. Stepping from a long steady roll
+        straight onto a bump failed CVODE's corrector on undamped runs
+        (tests/braking/test_road.py).
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed [m/s].
+
+        Returns
+        -------
+        float
+            Step [s]; 0 (no limit) without a road.
+        """
         if self.road is None or len(self.road.x) < 2 or not speed > 0:
             return 0.0
         return float(np.min(np.diff(self.road.x)) / speed)
@@ -281,22 +482,47 @@ class BrakingModel:
                             f"give a constant gradient as the slope parameter")
 
     def steady_rolling(self, q, speed, p_front=0.0, p_rear=0.0, T_drive=0.0, tol=1e-12):
-        """Reduced state rolling steadily at ``speed`` [m/s] near configuration q.
+        """The reduced state rolling steadily at a speed near a configuration.
 
         ``rolling_state`` spins the wheels without slip and leaves the tyres'
-        transient slips at 0, so the rolling-resistance moments (and any brake
-        or drive torque) first decelerate the wheels until the slip forces
-        balance them, and those forces then pitch the body: a start transient
-        that rings in the lightly damped wheel-spin / tyre-slip modes (tens of
-        Hz) for tens of ms. Here the state of steady rolling is solved
-        instead (Newton on finite differences): the bike decelerates (or
-        accelerates) as a whole under the resulting force, every coordinate
-        of the body relative to the road is at rest (accelerations of the
-        independent speeds but u_x zero), every transient slip is steady
-        (kappa' rate 0) and every contact's slip speed Vsx is constant (the
-        wheels decelerate with the bike). Unknowns: the body coordinates
-        (from q, the static equilibrium), the wheel spins and the slips.
-        Returns (y, q, u): the reduced state, full coordinates and speeds.
+        transient slips at 0, so the rolling-resistance moments (and any brake or
+        drive torque) first decelerate the wheels until the slip forces balance
+        them, and those forces then pitch the body: a start transient that rings
+        in the lightly damped wheel-spin / tyre-slip modes (tens of Hz) for tens
+        of ms. Here the state of steady rolling is solved instead (Newton on
+        finite differences): the bike decelerates (or accelerates) as a whole
+        under the resulting force, every coordinate of the body relative to the
+        road is at rest (accelerations of the independent speeds but u_x zero),
+        every transient slip is steady (kappa' rate 0) and every contact's slip
+        speed Vsx is constant (the wheels decelerate with the bike). Unknowns:
+        the body coordinates (from q, the static equilibrium), the wheel spins
+        and the slips.
+
+        Parameters
+        ----------
+        q : array_like
+            Full coordinates near the state (the static equilibrium's).
+        speed : float
+            Forward speed [m/s], in (0, MAX_SPEED].
+        p_front, p_rear : float, optional
+            Brake line pressures held [Pa].
+        T_drive : float, optional
+            Drive torque on the rear wheel [N m].
+        tol : float, optional
+            Relative tolerance of the Newton steps.
+
+        Returns
+        -------
+        y, q, u : numpy.ndarray
+            The reduced state, full coordinates and speeds.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``speed`` or an input out of range, or ``road`` if the profile
+            is not level under both hubs.
+        ~bikemodels.errors.BikemodelsError
+            If the loops do not close on the way.
         """
         _check_start_speed(speed)
         p_front, p_rear, T_drive = check_inputs(p_front, p_rear, T_drive, "steady rolling")
@@ -374,8 +600,25 @@ class BrakingModel:
 
     # -- brake ---------------------------------------------------------
     def brake_torques(self, q, u, p_front, p_rear):
-        """Front and rear brake torques [N m] (positive opposing forward rolling),
-        from the generated ``brakes`` output; q, u rows, pressures [Pa] per row."""
+        """Front and rear brake torques from the generated ``brakes`` output.
+
+        Parameters
+        ----------
+        q, u : array_like
+            Rows (or one row) of full coordinates and speeds.
+        p_front, p_rear : float or array_like
+            Brake line pressures [Pa] per row, in [0, MAX_PRESSURE].
+
+        Returns
+        -------
+        front, rear : numpy.ndarray
+            Torques [N m] per row, positive opposing forward rolling.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the pressure that is negative, too high or NaN.
+        """
         q, u = np.atleast_2d(q), np.atleast_2d(u)
         r = np.zeros((q.shape[0], 3))
         r[:, 0], r[:, 1] = p_front, p_rear
@@ -389,14 +632,49 @@ class BrakingModel:
         return out[:, slots["front_torque"]], out[:, slots["rear_torque"]]
 
     def energy(self, q, u, x=None):
+        """Kinetic plus potential energy (gravity and springs) of a state.
+
+        Parameters
+        ----------
+        q, u : array_like
+            Full coordinates and speeds.
+        x : array_like, optional
+            The tyres' transient slips.
+
+        Returns
+        -------
+        float
+            Energy [J].
+        """
         out = self.native.evaluate("energy", q=q, u=u, p=self.p, x=x)
         return float(out[self.native.output_slots("energy")["energy"]])
 
     def export_fmu(self, path, fmi_version=3, *, speed=20 / 3.6, substeps=1, rtol=1e-3,
                    atol=1e-6, max_substeps=None, jacobian_reuse=JACOBIAN_REUSE):
-        """Write the plant as an FMI co-simulation FMU (``fmi_version`` 3 or 2, no
-        Python inside) starting as ``plant(speed, ...)`` [m/s]; see bikemodels.fmu.
-        Returns the path."""
+        """Write the fixed-step plant as an FMI co-simulation FMU (no Python inside),
+        starting as ``plant(speed, ...)``; see :mod:`bikemodels.fmu`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The .fmu file to write.
+        fmi_version : {3, 2}, optional
+            FMI standard version of the archive.
+        speed : float, optional
+            Initial speed [m/s] (default 20 km/h).
+        substeps, rtol, atol, max_substeps, jacobian_reuse : optional
+            The plant's step control (see :class:`~bikemodels.braking.plant.BrakingPlant`).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Raises
+        ------
+        ~bikemodels.errors.BikemodelsError
+            If an argument is out of range or the file cannot be written.
+        """
         from ..fmu.braking import export_braking
 
         return export_braking(self, path, fmi_version, speed=speed, substeps=substeps,
@@ -405,15 +683,54 @@ class BrakingModel:
 
     # -- starts ----------------------------------------------------------
     def rolling_start(self, speed):
-        """(y, q): the reduced state and full coordinates rolling steadily at
-        ``speed`` [m/s] (``steady_rolling`` from the static equilibrium)."""
+        """The state of steady rolling from the static equilibrium
+        (:meth:`steady_rolling`).
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed [m/s], in (0, MAX_SPEED].
+
+        Returns
+        -------
+        y, q : numpy.ndarray
+            The reduced state and full coordinates.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            As for :meth:`steady_rolling`.
+        """
         y, q, _ = self.steady_rolling(self.static_equilibrium().q, speed)
         return y, q
 
     def accelerated_start(self, speed, drive_torque, rtol, atol):
-        """(y, q, t): from the static equilibrium, ``drive_torque`` [N m] on the
-        rear wheel until the bike reaches ``speed`` [m/s] at time t [s]
-        (CVODE; ``atol`` per state as ``absolute_tolerances``)."""
+        """Accelerate from the static equilibrium by a drive torque on the rear wheel
+        until a speed is reached (CVODE).
+
+        Parameters
+        ----------
+        speed : float
+            Target speed [m/s].
+        drive_torque : float
+            Drive torque [N m].
+        rtol, atol : float
+            Integrator tolerances (``atol`` per state as ``absolute_tolerances``).
+
+        Returns
+        -------
+        y, q : numpy.ndarray
+            The reduced state and full coordinates at the target speed.
+        t : float
+            The time it took [s].
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``speed`` if it is not reached within 60 s.
+        ~bikemodels.errors.BikemodelsError
+            If the integration fails.
+        """
         eq = self.static_equilibrium()
         reach = self.native.event("state", "u_x", level=speed, direction=1, terminal=True,
                                   name="target_speed")
@@ -432,9 +749,27 @@ class BrakingModel:
 
     def plant(self, speed, substeps=1, rtol=1e-3, atol=1e-6, max_substeps=None,
               jacobian_reuse=JACOBIAN_REUSE, sensors=None) -> BrakingPlant:
-        """A fixed-step plant started rolling steadily at ``speed`` [m/s] (``steady_rolling``
-        from the static equilibrium); the step control as in :class:`BrakingPlant`;
-        ``sensors``: the instruments' SensorSpec (braking.sensors)."""
+        """A fixed-step plant started rolling steadily at a speed (:meth:`steady_rolling`
+        from the static equilibrium).
+
+        Parameters
+        ----------
+        speed : float
+            Initial speed [m/s], in (0, MAX_SPEED].
+        substeps, rtol, atol, max_substeps, jacobian_reuse : optional
+            The step control, as in :class:`~bikemodels.braking.plant.BrakingPlant`.
+        sensors : ~bikemodels.braking.sensors.SensorSpec, optional
+            The instruments whose readings ``outputs()`` includes; default none.
+
+        Returns
+        -------
+        BrakingPlant
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``speed`` or a step-control setting out of range.
+        """
         _check_start_speed(speed)
         y, q = self.rolling_start(speed)
         return BrakingPlant(self, y, q, substeps, rtol, atol, max_substeps, jacobian_reuse,

@@ -100,16 +100,44 @@ def _numbers(path, values, keys, optional, table):
 
 @dataclass(frozen=True)
 class Frame:
+    """A hardtail frame: its geometry, masses, fork and tyres.
+
+    Parameters
+    ----------
+    name : str
+        A label.
+    frame_size : float
+        Seat-tube length [m].
+    values : dict
+        The model's frame parameters by name (points relative to the rear hub
+        [m], masses [kg], inertias [kg m^2], stiffnesses and damping in SI).
+    """
     name: str
     frame_size: float
     values: dict
 
     def scaled_to(self, size: float) -> "Frame":
-        """This frame's design at another size (ASSUMPTION, no data for other sizes):
-        the head tube top D and the grip H move by half the size change along
-        the steer axis and the grip also by 0.4 x the change in x (shorter
-        reach); hubs, crank bearing and masses stay. The saddle follows the
-        rider (assemble)."""
+        """This frame's design at another size (ASSUMPTION, no data for other sizes).
+
+        The head tube top D and the grip H move by half the size change along the
+        steer axis and the grip also by 0.4 x the change in x (shorter reach);
+        hubs, crank bearing and masses stay. The saddle follows the rider
+        (:func:`assemble`).
+
+        Parameters
+        ----------
+        size : float
+            The new seat-tube length [m].
+
+        Returns
+        -------
+        Frame
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``frame_size`` if ``size`` is outside its limits.
+        """
         size = limits.check("frame", "frame_size", size)
         d = dict(self.values)
         delta = size - self.frame_size
@@ -123,7 +151,24 @@ class Frame:
 
 
 def load_frame(path=DATA / "frame_61.toml") -> Frame:
-    """A hardtail frame from a TOML file laid out like data/frame_61.toml."""
+    """A hardtail frame from a TOML file laid out like data/frame_61.toml.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        The file; default the test bike of Maier et al. (2017), 61 cm.
+
+    Returns
+    -------
+    Frame
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file, line and key: unreadable, no such table, an unknown
+        or missing key, or a value that is not a finite number or is outside
+        its limits (:mod:`bikemodels.braking.limits`).
+    """
     path, values = _read_toml(path, "frame")
     numbers = _numbers(path, values, FRAME_KEYS, FRAME_OPTIONAL, "frame")
     size = values.get("frame_size", 0.61)
@@ -131,13 +176,53 @@ def load_frame(path=DATA / "frame_61.toml") -> Frame:
 
 
 def load_passive_rider(path=DATA / "passive_rider.toml") -> dict:
+    """The passive rider's spring-dampers from a TOML file laid out like
+    data/passive_rider.toml.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        The file; default the shipped one.
+
+    Returns
+    -------
+    dict
+        Stiffnesses ``k_*`` (N/m or N m/rad), damping ``c_*`` (N s/m or
+        N m s/rad) and the saddle's travel [m], by name.
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file, line and key: unreadable, no such table, an unknown
+        or missing key, or a value that is not a finite number or is outside
+        its limits (:mod:`bikemodels.braking.limits`).
+    """
     path, values = _read_toml(path, "passive_rider")
     return _numbers(path, values, PASSIVE_KEYS, set(), "passive_rider")
 
 
 def load_brake(path=DATA / "brake.toml") -> dict:
-    """The model's brake parameters (mu_pad, A_piston, v_char) from a file
-    laid out like data/brake.toml (pad friction, pistons, stick-slip speed)."""
+    """The model's brake parameters from a file laid out like data/brake.toml
+    (pad friction, pistons, stick-slip speed).
+
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        The file; default the shipped one.
+
+    Returns
+    -------
+    dict
+        ``mu_pad`` (dimensionless), ``A_piston`` (piston area per pad [m^2])
+        and ``v_char`` (characteristic slip speed of the pad friction [m/s]).
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file, line and key: unreadable, no such table, an unknown
+        or missing key, or a value that is not a finite number or is outside
+        its limits (:mod:`bikemodels.braking.limits`).
+    """
     path, values = _read_toml(path, "brake")
     b = _numbers(path, values, BRAKE_KEYS, set(), "brake")
     return {"mu_pad": b["mu_pad"],
@@ -146,7 +231,25 @@ def load_brake(path=DATA / "brake.toml") -> dict:
 
 
 def load_contact(path=DATA / "contact.toml") -> dict:
-    """Numerical smoothing lengths and end stops (data/contact.toml)."""
+    """Numerical smoothing lengths and end stops (data/contact.toml).
+
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        The file; default the shipped one.
+
+    Returns
+    -------
+    dict
+        The contact parameters by name (SI units).
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file, line and key: unreadable, no such table, an unknown
+        or missing key, or a value that is not a finite number or is outside
+        its limits (:mod:`bikemodels.braking.limits`).
+    """
     path, values = _read_toml(path, "contact")
     return _numbers(path, values, CONTACT_KEYS, set(), "contact")
 
@@ -183,7 +286,27 @@ def _dir(a):
 
 
 def solve_posture(values: dict, rider: Rider) -> Posture:
-    """Joint angles that close both loops for this rider on this (saddle-set) frame."""
+    """Joint angles that close both loops (hands on the grips, feet on the
+    pedals) for this rider on this frame, its saddle already set.
+
+    Parameters
+    ----------
+    values : dict
+        The assembled parameters so far (frame points, rider segments).
+    rider : ~bikemodels.braking.riders.Rider
+        The rider (posture choices, elbow flexion).
+
+    Returns
+    -------
+    Posture
+        Joint angles [rad], arm and leg lengths [m], torso lean [rad], saddle.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``saddle_height`` (the pedals are out of reach), ``handlebar``
+        (the grips are out of reach, or too close) or ``pedal``.
+    """
     v = values
     hip = np.array([v["G_x"] + v["hip_dx"], v["G_z"] + v["hip_dz"]])
     # legs: ankle from the pedal and the fixed foot angle
@@ -239,6 +362,24 @@ class BrakingParameters:
     notes: list = field(default_factory=list)
 
     def to_array(self, names) -> np.ndarray:
+        """The parameter vector of the compiled model.
+
+        Parameters
+        ----------
+        names : sequence of str
+            The model's parameter slots, in order.
+
+        Returns
+        -------
+        numpy.ndarray
+            The values (SI units).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the first slot not set (compiled model and parameters differ:
+            rebuild the package).
+        """
         missing = [n for n in names if n not in self.values]
         if missing:
             raise ParameterError(missing[0], "not set (compiled model and parameters differ: "
@@ -246,6 +387,23 @@ class BrakingParameters:
         return np.array([self.values[n] for n in names], dtype=float)
 
     def with_values(self, **changes) -> "BrakingParameters":
+        """A copy with some parameter values changed, each checked against its
+        limits.
+
+        Parameters
+        ----------
+        **changes : float
+            New values by parameter name (SI units).
+
+        Returns
+        -------
+        BrakingParameters
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming an unknown parameter or a value outside its limits.
+        """
         for key, value in changes.items():
             if key not in self.values:
                 raise ParameterError(key, "no such model parameter")
@@ -257,9 +415,31 @@ class BrakingParameters:
 
 
 def tyre_values(grip="good", tir=None) -> dict:
-    """MF 5.2 coefficients of a tyre (default the shipped 47-622; ``tir``: any
-    MF-Tyre property file) and the grip's scaling (the file's
-    [BIKEMODELS_GRIPS] section, else fitted to the grip's Burckhardt curve)."""
+    """The braking model's tyre coefficients: MF 5.2 pure longitudinal slip and
+    the grip's scaling.
+
+    Parameters
+    ----------
+    grip : str, optional
+        A road grip of :data:`bikemodels.tyre.GRIPS` (``good``, ...).
+    tir : str or os.PathLike, optional
+        An MF-Tyre property file; default the shipped 47-622 tyre. The grip's
+        scaling comes from its ``[BIKEMODELS_GRIPS]`` section, else is fitted
+        to the grip's Burckhardt curve.
+
+    Returns
+    -------
+    dict
+        FNOMIN [N], PCX1 ... PKX3, QSY1, PTX1 and LMUX, LKX, LEX, LCX.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``grip`` (unknown), ``tyre`` (not MF 5.2) or a coefficient the
+        compiled tyre does not have that is not 0.
+    ~bikemodels.errors.FileFormatError
+        If the property file cannot be read.
+    """
     if not isinstance(grip, str) or grip not in tyre.GRIPS:
         raise ParameterError("grip", f"unknown grip {grip!r}; known: {', '.join(tyre.GRIPS)}")
     props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
@@ -284,9 +464,29 @@ def tyre_values(grip="good", tir=None) -> dict:
 
 
 def both_tyres(grip="good", tyre_front=None, tyre_rear=None) -> dict:
-    """The model's tyre coefficients from the front and rear MF-Tyre files
-    (None: the shipped 47-622). The compiled model carries one coefficient
-    set for both wheels, so the two must give the same one."""
+    """The model's tyre coefficients from the front and rear MF-Tyre files.
+
+    The compiled model carries one coefficient set for both wheels, so the
+    two files must give the same one.
+
+    Parameters
+    ----------
+    grip : str, optional
+        A road grip of :data:`bikemodels.tyre.GRIPS`.
+    tyre_front, tyre_rear : str or os.PathLike, optional
+        MF-Tyre property files; default the shipped 47-622.
+
+    Returns
+    -------
+    dict
+        As :func:`tyre_values`.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``tyre_rear`` when the two differ, else as for
+        :func:`tyre_values`.
+    """
     front = tyre_values(grip, tyre_front)
     if tyre_rear == tyre_front:
         return front
@@ -303,12 +503,46 @@ def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip
              passive: dict | None = None, g=9.81, slope=0.0,
              fit_frame_size=True, brake=None, tyre_front=None,
              tyre_rear=None) -> BrakingParameters:
-    """The full parameter set of ``rider`` on ``frame`` (default the test bike,
-    scaled to the rider's Table-1 frame size), on road ``grip``; ``passive``,
-    ``brake``, ``tyre_front``, ``tyre_rear``: the passive rider's
-    spring-dampers (a dict like load_passive_rider's), a brake file like
-    data/brake.toml and MF-Tyre property files (default the shipped files).
-    The tyre radius and vertical stiffness stay the frame's (Table 2)."""
+    """The full parameter set of a rider on a frame on a road grip.
+
+    The frame is scaled to the rider's Table-1 frame size (Maier et al.
+    2017), the saddle set to the rider, and the relaxed posture solved
+    (:func:`solve_posture`); the tyre radius and vertical stiffness stay the
+    frame's (Table 2).
+
+    Parameters
+    ----------
+    rider : ~bikemodels.braking.riders.Rider or str, optional
+        A rider or a shipped rider's name.
+    frame : Frame, optional
+        Default the test bike (data/frame_61.toml).
+    grip : str, optional
+        A road grip of :data:`bikemodels.tyre.GRIPS`.
+    passive : dict, optional
+        The passive rider's spring-dampers, like :func:`load_passive_rider`'s.
+    g : float, optional
+        Gravitational acceleration [m/s^2].
+    slope : float, optional
+        Road gradient [rad], positive uphill.
+    fit_frame_size : bool, optional
+        Scale the frame to the rider (True) or keep it.
+    brake : str or os.PathLike, optional
+        A brake file like data/brake.toml.
+    tyre_front, tyre_rear : str or os.PathLike, optional
+        MF-Tyre property files; default the shipped 47-622.
+
+    Returns
+    -------
+    BrakingParameters
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument of the wrong type or out of its limits, a tyre the
+        compiled model cannot take, or the posture that cannot be reached.
+    ~bikemodels.errors.FileFormatError
+        For a file that cannot be read.
+    """
     if isinstance(rider, str):
         rider = shipped_rider(rider)
     if not isinstance(rider, Rider):

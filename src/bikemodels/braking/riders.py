@@ -64,9 +64,20 @@ ANATOMY_KEYS = ["ankle_from_heel", "ankle_above_sole", "ball_from_heel", "ball_a
 
 @lru_cache(maxsize=None)
 def anatomy() -> dict:
-    """Foot landmarks (fractions of the heel-to-toe length, from the heel
-    along the sole and up from it) and the hip above the seat: the shared
-    assumptions of data/rider_anatomy.toml."""
+    """The shared anatomical assumptions of data/rider_anatomy.toml.
+
+    Returns
+    -------
+    dict
+        Foot landmarks (fractions of the heel-to-toe length, from the heel
+        along the sole and up from it) and the hip above the seat (a fraction
+        of the stature), by the names of :data:`ANATOMY_KEYS`.
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        If the file does not hold an [anatomy] table with exactly those keys.
+    """
     path = DATA / "rider_anatomy.toml"
     table = read_toml(path).get("anatomy")
     if not isinstance(table, dict) or sorted(table) != sorted(ANATOMY_KEYS):
@@ -76,7 +87,38 @@ def anatomy() -> dict:
 
 @dataclass(frozen=True)
 class Rider:
-    """One rider: body size and the posture choices not fixed by the loops."""
+    """One rider: body size and the posture choices not fixed by the loops.
+
+    Parameters
+    ----------
+    name : str
+        A label.
+    sex : str
+        ``"male"`` or ``"female"`` (selects de Leva's 1996 segment table).
+    stature : float
+        Standing height [m].
+    mass : float
+        Body mass [kg].
+    inseam : float
+        Standing crotch height [m].
+    frame_size : float
+        Seat-tube length of the bicycle [m] (Maier et al. 2017 Table 1).
+    source : str, optional
+        Where the numbers come from.
+    pelvis_angle, hand_angle, foot_angle, head_angle : float, optional
+        Segment axes from the frame's x axis [rad] (pelvis hip -> lumbar, hand
+        wrist -> grip, foot heel -> toe, head C7 -> vertex).
+    elbow_flexion : float, optional
+        Elbow angle [rad], 0 a straight arm, below 150 degrees.
+    saddle_height : float, optional
+        Bottom bracket to saddle [m]; default 0.9 x inseam.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the field outside its limits (:mod:`bikemodels.braking.limits`)
+        or of the wrong type.
+    """
 
     name: str
     sex: str  # "male" or "female"
@@ -108,10 +150,35 @@ class Rider:
             limits.check("rider", key, getattr(self, key))
 
     def with_(self, **changes) -> "Rider":
+        """A copy with some fields changed, validated like a new rider.
+
+        Parameters
+        ----------
+        **changes
+            New values by field name (SI units, angles in radians).
+
+        Returns
+        -------
+        Rider
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the field outside its limits.
+        """
         return replace(self, **changes)
 
     def segments(self) -> dict:
-        """Model parameters of the rider's bodies (both sides lumped), SI."""
+        """Model parameters of the rider's bodies (de Leva 1996 scaled to the
+        stature and mass; both sides of a limb lumped).
+
+        Returns
+        -------
+        dict
+            Masses ``m_*`` [kg], centre-of-mass distances ``d_*`` [m], pitch
+            inertias ``I_*`` [kg m^2] and lengths ``L_*`` [m] of head, torso,
+            pelvis, arms, hands, legs and feet, and the foot and hip landmarks [m].
+        """
         table = DE_LEVA[self.sex]
         scale = self.stature / table["stature"]
         out = {}
@@ -150,6 +217,13 @@ class Rider:
         return out
 
     def to_dict(self) -> dict:
+        """The rider as a table of the riders file (angles in degrees, ``*_deg``).
+
+        Returns
+        -------
+        dict
+            Readable back by :func:`rider_from_dict`.
+        """
         d = {k: getattr(self, k) for k in ("name", "sex", "stature", "mass", "inseam",
                                            "frame_size", "source")}
         for key in ("pelvis_angle", "hand_angle", "foot_angle", "head_angle", "elbow_flexion"):
@@ -165,6 +239,27 @@ _RIDER_KEYS = {"name", "sex", "stature", "mass", "inseam", "frame_size", "source
 
 
 def rider_from_dict(d: dict, where="rider") -> Rider:
+    """A rider from a table of a riders file.
+
+    Parameters
+    ----------
+    d : dict
+        ``sex``, ``stature`` [m], ``mass`` [kg], ``inseam`` [m],
+        ``frame_size`` [m]; optional ``name``, ``source``, ``saddle_height``
+        [m] and the angles as ``*_deg`` [degrees].
+    where : str, optional
+        The file and table, for messages.
+
+    Returns
+    -------
+    Rider
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming ``where`` and the key: not a table, an unknown or missing key, a
+        value of the wrong type or outside its limits.
+    """
     if not isinstance(d, dict):
         raise FileFormatError(where, None, f"a rider must be a table, got {d!r}")
     unknown = set(d) - _RIDER_KEYS
@@ -201,7 +296,24 @@ def rider_from_dict(d: dict, where="rider") -> Rider:
 
 
 def load_riders(path=DATA / "riders.toml") -> dict:
-    """All riders of a TOML file ([riders.<name>] tables) by name."""
+    """All riders of a TOML file of ``[riders.<name>]`` tables.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        The file; default the shipped data/riders.toml.
+
+    Returns
+    -------
+    dict
+        ``{name: Rider}`` in the file's order.
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file (and table): unreadable, no riders, or a rider that is
+        not valid (see :func:`rider_from_dict`).
+    """
     path = file_path(path)
     data = read_toml(path)
     riders = data.get("riders")
@@ -216,7 +328,24 @@ def load_riders(path=DATA / "riders.toml") -> dict:
 
 
 def load_rider(path) -> Rider:
-    """One rider from a TOML file: a [rider] table, or a single [riders.<name>]."""
+    """One rider from a TOML file: a ``[rider]`` table, or a single
+    ``[riders.<name>]``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    Rider
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file: unreadable, several riders, or a rider that is not
+        valid.
+    """
     path = file_path(path)
     data = read_toml(path)
     if "rider" in data:
@@ -234,7 +363,24 @@ RIDERS = None
 
 
 def rider(name: str) -> Rider:
-    """A shipped rider by name (test_rider, male_p5, ..., female_p95)."""
+    """A shipped rider by name.
+
+    Parameters
+    ----------
+    name : str
+        ``test_rider`` (Maier et al. 2017) or an ANSUR II percentile rider,
+        ``male_p5`` ... ``female_p95``.
+
+    Returns
+    -------
+    Rider
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``rider``, for an unknown name (the message lists the known
+        ones).
+    """
     global RIDERS
     if RIDERS is None:
         RIDERS = load_riders()
@@ -244,5 +390,11 @@ def rider(name: str) -> Rider:
 
 
 def rider_names():
+    """The names of the shipped riders.
+
+    Returns
+    -------
+    list of str
+    """
     rider("test_rider")
     return list(RIDERS)

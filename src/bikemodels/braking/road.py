@@ -46,7 +46,27 @@ LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
 
 
 def hermite(x, z, slope, s):
-    """The profile at s as the native layer evaluates it: (height, slope)."""
+    """The profile at ``s`` as the native layer evaluates it (cubic Hermite pieces,
+    flat at the end heights outside the table).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Knots along the road [m], strictly increasing.
+    z : numpy.ndarray
+        Heights at the knots [m].
+    slope : numpy.ndarray
+        Slopes dz/dx at the knots.
+    s : float or array_like
+        Where along the road [m].
+
+    Returns
+    -------
+    height : numpy.ndarray
+        z(s) [m].
+    slope : numpy.ndarray
+        dz/dx at s (dimensionless), 0 outside the table.
+    """
     s = np.asarray(s, dtype=float)
     k = np.clip(np.searchsorted(x, s, side="right") - 1, 0, len(x) - 2) if len(x) > 1 else 0
     if len(x) == 1:
@@ -87,7 +107,27 @@ def _steepest(x, z, slope):
 
 @dataclass(frozen=True)
 class RoadProfile:
-    """Heights z [m] at points x [m] along the road, slopes dz/dx at them."""
+    """A road height profile: heights z at points x along the road, with slopes.
+
+    Parameters
+    ----------
+    x : array_like
+        Points along the road [m], strictly increasing, within +-MAX_EXTENT.
+    z : array_like
+        Heights above the road plane [m], within +-MAX_HEIGHT.
+    slope : array_like
+        dz/dx at the points; the interpolant may nowhere be steeper than
+        MAX_SLOPE.
+    name : str, optional
+        A label (a file name, the bump).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``road``: arrays of different lengths, more than MAX_POINTS
+        points, a value not finite, x not increasing or too far, a height or a
+        slope beyond its limit (the message gives where).
+    """
 
     x: np.ndarray
     z: np.ndarray
@@ -124,7 +164,26 @@ class RoadProfile:
 
     @classmethod
     def from_points(cls, x, z, name="points") -> "RoadProfile":
-        """A profile through the points (x [m] increasing, z [m]), PCHIP slopes."""
+        """A profile through points, with monotone (PCHIP) slopes, 0 at both ends.
+
+        Parameters
+        ----------
+        x : array_like
+            Points along the road [m], strictly increasing, at least two.
+        z : array_like
+            Heights [m], one per point.
+        name : str, optional
+            A label.
+
+        Returns
+        -------
+        RoadProfile
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``road``, as for :class:`RoadProfile`.
+        """
         x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
         if x.ndim != 1 or z.shape != x.shape or x.size < 2:
             raise ParameterError("road", "needs at least two points, one z per x")
@@ -135,18 +194,60 @@ class RoadProfile:
         return cls(x, z, _pchip_slopes(x, z), name)
 
     def at(self, s):
-        """(height [m], slope [-]) at s [m] along the road."""
+        """The height and slope under a point of the road.
+
+        Parameters
+        ----------
+        s : float or array_like
+            Where along the road [m].
+
+        Returns
+        -------
+        height : numpy.ndarray
+            z [m].
+        slope : numpy.ndarray
+            dz/dx (dimensionless).
+        """
         return hermite(self.x, self.z, self.slope, s)
 
     def table(self):
-        """(knots, heights, slopes): what the native lookups interpolate."""
+        """What the native lookups interpolate.
+
+        Returns
+        -------
+        x, z, slope : numpy.ndarray
+            Knots [m], heights [m] and slopes (read-only arrays).
+        """
         return self.x, self.z, self.slope
 
 
 def bump(height, length, position) -> RoadProfile:
-    """A cosine bump z = height (1 - cos(2 pi (x - position) / length)) / 2 from
-    ``position`` to ``position + length`` [m]: value and slope continuous,
-    steepest slope pi height / length. A negative height is a dip."""
+    """A cosine bump, z = height (1 - cos(2 pi (x - position) / length)) / 2 from
+    ``position`` to ``position + length``.
+
+    Value and slope are continuous; the steepest slope is pi height / length.
+
+    Parameters
+    ----------
+    height : float
+        Peak height [m]; negative for a dip.
+    length : float
+        Length along the road [m], > 0.
+    position : float
+        Where it starts [m] (the rear hub starts at x = 0).
+
+    Returns
+    -------
+    RoadProfile
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument that is not a finite number, a length that is not
+        positive, a bump beyond MAX_EXTENT or MAX_HEIGHT, or ``length`` when the
+        bump would be steeper than MAX_SLOPE (the message gives the shortest
+        allowed length).
+    """
     for key, value in (("height", height), ("length", length), ("position", position)):
         if isinstance(value, bool) or not isinstance(value, numbers.Real) \
                 or not math.isfinite(value):
@@ -173,7 +274,22 @@ def bump(height, length, position) -> RoadProfile:
 
 
 def parse_bump(text: str) -> RoadProfile:
-    """``HEIGHT,LENGTH,POSITION`` in metres (the CLI form)."""
+    """A bump from the command line's ``HEIGHT,LENGTH,POSITION`` (metres).
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"0.03,2,3"``.
+
+    Returns
+    -------
+    RoadProfile
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``road`` if it is not three numbers, else as for :func:`bump`.
+    """
     parts = [p.strip() for p in text.split(",")]
     if len(parts) != 3:
         raise ParameterError("road", f"bump needs HEIGHT,LENGTH,POSITION (m), got {text!r}")
@@ -196,7 +312,28 @@ def _column(name, unit, path, line):
 
 
 def read_road_csv(path) -> RoadProfile:
-    """A profile from a CSV file (see the module docstring)."""
+    """A profile from a CSV file: header ``x [m],z [m]`` (``[mm]`` accepted), one
+    point per row, x strictly increasing, ``#`` comment lines.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    RoadProfile
+        Named after the file.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``path`` if it is not a file name.
+    ~bikemodels.errors.FileFormatError
+        Naming the file and line: unreadable, too large, a bad header, a value
+        that is not a finite number, fewer than two points, x not increasing,
+        or a profile beyond the limits (the steepest piece's line).
+    """
     path = file_path(path)
     data, lines = read_unit_csv(
         path, MAX_FILE_BYTES, "road.MAX_FILE_BYTES",
@@ -219,7 +356,24 @@ def read_road_csv(path) -> RoadProfile:
 
 
 def road_input(spec: str) -> RoadProfile:
-    """The CLI's --road: ``bump:HEIGHT,LENGTH,POSITION`` (m) or a CSV path."""
+    """The command line's ``--road``.
+
+    Parameters
+    ----------
+    spec : str
+        ``bump:HEIGHT,LENGTH,POSITION`` (metres) or the path of a CSV file.
+
+    Returns
+    -------
+    RoadProfile
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        If ``spec`` is not a string, or a bump is not valid.
+    ~bikemodels.errors.FileFormatError
+        For a CSV file that cannot be read (see :func:`read_road_csv`).
+    """
     if not isinstance(spec, str):
         raise ParameterError("road", f"must be a string, got {spec!r}")
     if spec.startswith("bump:"):

@@ -54,8 +54,21 @@ DESCRIPTIONS = {
 
 
 def input_function(times_in, table):
-    """r(t) from an input table, linear between rows and held at the end
-    rows (what the C integrators do); ``.rows(ts)`` gives many times at once."""
+    """The inputs as a function of time, as the C integrators interpolate them:
+    linear between rows, held at the end rows.
+
+    Parameters
+    ----------
+    times_in : numpy.ndarray
+        Row times [s], increasing.
+    table : numpy.ndarray
+        One row of inputs [p_front Pa, p_rear Pa, T_drive N m] per time.
+
+    Returns
+    -------
+    callable
+        ``r(t)`` -> one row; its ``rows(ts)`` gives many times at once.
+    """
     def inputs(t):
         k = np.searchsorted(times_in, t, side="right") - 1
         if k < 0:
@@ -71,8 +84,27 @@ def input_function(times_in, table):
 
 
 def body_signals(model, q, u, tyres, slots) -> dict:
-    """The columns the run and the plant share, at rows of full q, u and of
-    the ``tyres`` output (``slots``: its output_slots); the plant's order."""
+    """The columns the run and the plant share.
+
+    Parameters
+    ----------
+    model : ~bikemodels.braking.model.BrakingModel
+        The model.
+    q, u : numpy.ndarray
+        Rows of full coordinates and speeds.
+    tyres : numpy.ndarray
+        Rows of the generated ``tyres`` output.
+    slots : dict
+        Its output slots (``native.output_slots("tyres")``).
+
+    Returns
+    -------
+    dict
+        ``vehicle_speed``, ``front_wheel_speed``, ``rear_wheel_speed`` [m/s],
+        ``pitch`` [rad], ``pitch_rate`` [rad/s], ``fork_deflection``,
+        ``rear_lift_height`` [m], ``front_load``, ``rear_load`` [N]: arrays,
+        in the plant's order.
+    """
     i = model.index
     R0 = model.parameters.values["R0"]
     return {
@@ -87,14 +119,34 @@ def body_signals(model, q, u, tyres, slots) -> dict:
 
 
 def full_states(model, Y, R, q_guess):
-    """Full q, u, x and the full accelerations u' at rows of the reduced state.
+    """Full coordinates, speeds, extra states and accelerations at rows of the
+    reduced state.
 
     ``q_guess``: a warm start per row (the integrator's info["q_rows"], the
     coordinates of its last right-hand side before the row: 8-15 % faster than
     the chain on the lock-up run's 3650 rows, measured), or one vector: one
     chained C loop, each row's projection warm-started from the previous
     row's. (Splitting the rows over two threads gained nothing on these
-    shared 2-vCPU machines, measured: not done.)"""
+    shared 2-vCPU machines, measured: not done.)
+
+    Parameters
+    ----------
+    model : ~bikemodels.braking.model.BrakingModel
+        The model.
+    Y : numpy.ndarray
+        Rows of the reduced state.
+    R : numpy.ndarray
+        Rows of inputs [Pa, Pa, N m].
+    q_guess : numpy.ndarray
+        One warm start, or one per row.
+
+    Returns
+    -------
+    q, u, x, udot : numpy.ndarray
+        Per row: coordinates (m, rad), speeds (m/s, rad/s), the extra states
+        (tyre slips) and the accelerations, independent entries only (the
+        dependent ones 0).
+    """
     nat, p = model.native, model.p
     Y, R = np.atleast_2d(Y), np.atleast_2d(R)
     per_row = np.ndim(q_guess) == 2
@@ -106,8 +158,22 @@ def full_states(model, Y, R, q_guess):
 
 
 def frame_accelerations(model, sensor, udot):
-    """The DAS box's kinematic acceleration along frame x and z at rows of
-    the generated ``sensor`` output (rows . u' + bias) and of u'."""
+    """The data-acquisition box's kinematic acceleration along frame x and z.
+
+    Parameters
+    ----------
+    model : ~bikemodels.braking.model.BrakingModel
+        The model.
+    sensor : numpy.ndarray
+        Rows of the generated ``sensor`` output (rows . u' + bias).
+    udot : numpy.ndarray
+        Rows of accelerations u'.
+
+    Returns
+    -------
+    acc_x, acc_z : numpy.ndarray
+        [m/s^2] per row.
+    """
     S = model.native.output_slots("sensor")
     names = model.coordinate_names
     # one entry per speed in order (row_<axis>_<coordinate>): a slice, so
@@ -118,11 +184,29 @@ def frame_accelerations(model, sensor, udot):
 
 
 def signal_columns(model, times, Y, inputs, q_guess, sensors=None) -> dict:
-    """The output signals at the times: column name -> array (SI units, UNITS).
+    """The output signals of a run at its sample times.
 
-    ``inputs``: an ``input_function``; ``q_guess``: one warm start, or one
-    per row (see full_states); ``sensors``: the instruments' SensorSpec
-    (default: SensorSpec())."""
+    Parameters
+    ----------
+    model : ~bikemodels.braking.model.BrakingModel
+        The model.
+    times : numpy.ndarray
+        Sample times [s] (0 the start of braking).
+    Y : numpy.ndarray
+        Reduced states at them.
+    inputs : callable
+        An :func:`input_function`.
+    q_guess : numpy.ndarray
+        One warm start, or one per row (see :func:`full_states`).
+    sensors : ~bikemodels.braking.sensors.SensorSpec, optional
+        The instruments; default ``SensorSpec()``.
+
+    Returns
+    -------
+    dict
+        Column name -> array, in SI units (:data:`UNITS`; what each is:
+        :data:`DESCRIPTIONS`), the instruments' readings included.
+    """
     nat, p = model.native, model.p
     r = inputs.rows(times)
     q, u, x, udot = full_states(model, Y, r, q_guess)
@@ -186,9 +270,30 @@ def signal_columns(model, times, Y, inputs, q_guess, sensors=None) -> dict:
 
 
 def event_report(model, found, columns, inputs, q_guess) -> dict:
-    """The run's events from the located ones (``found``: (name, time, y) by
-    time) and the signal columns (name -> array: a pandas column access
-    deep-copies the frame's attrs, the units, ~0.1 ms each)."""
+    """The run's events from the located ones and the signal columns.
+
+    Parameters
+    ----------
+    model : ~bikemodels.braking.model.BrakingModel
+        The model.
+    found : list of tuple
+        (name, time, reduced state) of each located event, by time.
+    columns : dict
+        The signal columns (name -> array: a pandas column access deep-copies
+        the frame's attrs, the units, ~0.1 ms each).
+    inputs : callable
+        An :func:`input_function`.
+    q_guess : numpy.ndarray
+        A warm start of the projection.
+
+    Returns
+    -------
+    dict
+        ``front_lockup``, ``rear_liftoff``, ``rear_landing`` and ``nose_over``:
+        each None or a dict with its ``time`` [s], ``speed`` [m/s] and, for
+        lift-off, the ``deceleration`` [m/s^2], for landing the
+        ``peak_height`` [m] in between.
+    """
     out = {"front_lockup": None, "rear_liftoff": None, "rear_landing": None, "nose_over": None}
     nat, p = model.native, model.p
     i_ux = model.state_names.index("u_x")
@@ -233,12 +338,32 @@ def event_report(model, found, columns, inputs, q_guess) -> dict:
 def com_deceleration(model, tyres, tyre_slots, points, point_slots):
     """The combined centre of mass's deceleration along the road frame's x
     (positive braking), from Newton: -(x components of the tyre forces) / m
-    + g sin(slope). Gravity in that frame is g (-sin slope, -cos slope)
+    + g sin(slope).
+
+    Gravity in that frame is g (-sin slope, -cos slope)
     (codegen/braking_ebike.py; slope > 0 uphill), so an uphill road
     decelerates. Under a road profile of local slope s (dz/dx) a tyre pushes
     Fx along the tangent (1, s) / sqrt(1 + s^2) and Fz along (-s, 1): its x
-    component is Fx / sqrt(1 + s^2) - s Fz. ``tyres``, ``points``: rows (or
-    one row) of those outputs, with their output slots."""
+    component is Fx / sqrt(1 + s^2) - s Fz.
+
+    Parameters
+    ----------
+    model : ~bikemodels.braking.model.BrakingModel
+        The model.
+    tyres : numpy.ndarray
+        Rows (or one row) of the generated ``tyres`` output.
+    tyre_slots : dict
+        Its output slots.
+    points : numpy.ndarray
+        Rows (or one row) of the generated ``points`` output.
+    point_slots : dict
+        Its output slots.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Deceleration [m/s^2] per row.
+    """
     v = model.parameters.values
     tyres, points = np.asarray(tyres), np.asarray(points)
     force_x = 0.0
@@ -251,7 +376,26 @@ def com_deceleration(model, tyres, tyre_slots, points, point_slots):
 
 
 def summary(eq, columns) -> dict:
-    """Summary from the signal columns (name -> array) and the static equilibrium."""
+    """The run's key numbers.
+
+    Parameters
+    ----------
+    eq : ~bikemodels.braking.model.Equilibrium
+        The static equilibrium.
+    columns : dict
+        The signal columns (name -> array).
+
+    Returns
+    -------
+    dict
+        Over the braking phase (time >= 0): ``stopping_distance`` [m],
+        ``final_speed`` [m/s], ``peak_deceleration`` [m/s^2],
+        ``peak_pitch_rate`` [rad/s], ``peak_rear_lift_height`` [m]; and from
+        the equilibrium ``total_mass`` [kg], ``com_height``,
+        ``com_to_front_contact`` [m], ``static_front_load``,
+        ``static_rear_load`` [N], ``nose_over_deceleration_quasi_static``
+        [m/s^2].
+    """
     braking = columns["time"] >= 0
 
     def last(name):
