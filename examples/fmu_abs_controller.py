@@ -1,5 +1,10 @@
-"""The anti-lock controller of abs_controller.py around the braking plant's FMU:
-controlled against uncontrolled stops from 20 km/h on the four grips.
+"""
+An anti-lock controller around the braking FMU
+==============================================
+
+The anti-lock controller of abs_controller.py around the braking plant's FMU:
+controlled against uncontrolled stops from 20 km/h on the four grips. Run from
+the checkout root (the figure goes to a temporary file unless ``-o`` names one)::
 
     python examples/fmu_abs_controller.py [-o figure.png]
 
@@ -164,7 +169,9 @@ def figure(results, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    """Run the comparison, print its table, write its figure; the figure's path."""
+    parser = argparse.ArgumentParser(
+        description="The anti-lock controller around the braking FMU on the four grips.")
     parser.add_argument("-o", "--output", type=Path, help="write the figure to this file")
     args = parser.parse_args(argv)
     if args.output:
@@ -175,10 +182,29 @@ def main(argv=None):
     with tempfile.TemporaryDirectory() as folder:
         results = compare(folder)
     print(table(results))
-    if args.output:
-        figure(results, args.output)
-        print(f"figure: {args.output}")
+    path = args.output or Path(tempfile.mkdtemp(prefix="fmu_abs_controller-")) / "figure.png"
+    figure(results, path)
+    print(f"figure: {path}")
+    return path
 
 
 if __name__ == "__main__":
-    main()
+    figure_png = main()  # a module-level path: the docs gallery shows the file
+
+# %%
+# What the runs show
+# ------------------
+# On the worst grip (wet cobblestones, peak adhesion 0.38) the uncontrolled
+# front wheel locks after 82 ms and the bike slides 10.0 m; the controller
+# keeps the slip at most 8 % and stops it in 7.1 m. On the other three grips
+# the peak adhesion (0.80 to 1.17) exceeds the quasi-static tip-over limit
+# c/h = 0.67 (c: the combined centre of mass behind the front contact, h: its
+# height): the rear lifts after 0.14 s, at 4-7 % slip, below the 12 % at
+# which the controller releases, so an anti-lock controller, which reads only
+# the slip, does not prevent the nose-over; releasing from 0.19 s on, it
+# lowers the first pitch-rate peak (about 1.95 against 2.47 rad/s) and delays
+# the going-over by 0.10-0.15 s, too late. An anti-nose-over controller needs
+# the pitch: the IMU's pitch rate or the rear wheel's load.
+# tests/fmu/test_fmu_abs_example.py checks that every controlled stop is the
+# run of the C controller loop to 1e-12, that the nose-overs are exactly the
+# grips above c/h, and that on the worst grip the controller stops shorter.
