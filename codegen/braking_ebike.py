@@ -42,8 +42,9 @@ saddle: a smooth unilateral seat contact, upper and fore-aft travel stops,
 fore-aft damping; rider: linear spring-dampers wrist-shoulder and
 ankle-hip, rotational spring-dampers at ankle, hip, spine, neck, shoulder,
 wrist; tyres: radial spring-damper that never pulls (smooth lift-off),
-Magic Formula Fx (codegen/tyre_mf.py) of the kinematic slip with a smooth
-low-speed floor, rolling-resistance moment; brakes: line pressure -> clamp
+each wheel's own pure-longitudinal Magic Formula (MF 5.2 or 6.1, every
+term at zero camber; codegen/tyre_mf.py) of its transient slip with a
+smooth low-speed floor, rolling-resistance moment; brakes: line pressure -> clamp
 force -> pad friction (2/pi) mu F_N atan(v / v_char) at an effective rotor
 radius; drive torque on the rear wheel; gravity rotated by the road slope.
 """
@@ -111,26 +112,11 @@ PARAMETERS = [
     ("c_stop", "N s/m", "end-stop damping (fork and saddle)"),
     ("e_contact", "m", "smoothing length of contacts and stops"),
     ("e_force", "N", "smoothing force of the never-pulling contact law"),
-    # -- tyres (both wheels; MF 5.2 coefficients, TIR names) --
+    # -- tyres: radius and radial spring-damper (Table 2, both wheels) --
     ("R0", "m", "tyre unloaded radius (static radius of Table 2)"),
     ("k_tyre", "N/m", "tyre radial stiffness"),
     ("c_tyre", "N s/m", "tyre radial damping"),
-    ("FNOMIN", "N", "tyre nominal load"),
-    ("PCX1", "-", "MF shape factor Cx"),
-    ("PDX1", "-", "MF peak friction at FNOMIN"),
-    ("PDX2", "-", "MF peak friction load variation"),
-    ("PEX1", "-", "MF curvature at FNOMIN"),
-    ("PEX2", "-", "MF curvature load variation"),
-    ("PKX1", "-", "MF slip stiffness Kxk / Fz at FNOMIN"),
-    ("PKX2", "-", "MF slip stiffness load variation"),
-    ("PKX3", "-", "MF slip stiffness exponent"),
-    ("LMUX", "-", "MF friction scaling (road grip)"),
-    ("LKX", "-", "MF slip stiffness scaling (road grip)"),
-    ("LEX", "-", "MF curvature scaling (road grip)"),
-    ("LCX", "-", "MF shape scaling (road grip)"),
-    ("PTX1", "-", "MF 5.2 relaxation length sigma / R0 at FNOMIN (sigma = PTX1 R0 Fz / FNOMIN)"),
     ("sigma_min", "m", "relaxation length floor: sqrt(sigma^2 + sigma_min^2) (lifted wheel)"),
-    ("QSY1", "-", "rolling resistance moment coefficient My / (R0 Fz)"),
     ("v_low", "m/s", "slip denominator floor: kappa = -Vsx / sqrt(Vx^2 + v_low^2)"),
     ("v_roll", "m/s", "rolling-resistance sign smoothing speed"),
     # -- brakes --
@@ -142,6 +128,59 @@ PARAMETERS = [
     ("lock_ratio", "-", "front lock-up event: wheel circumferential speed below this "
                         "fraction of the road speed"),
 ]
+
+# Each wheel's pure-longitudinal Magic Formula (TIR key names; the slot of
+# key K on the rear wheel is K_R, on the front K_F): every term of Fx0,
+# Kxk and the relaxation length of MF 5.2 (PAC2002) and MF 6.1/6.2 at zero
+# camber (Pacejka 2012 eqs. 4.E1-4.E18, codegen/tyre_mf.py), in one form:
+# an MF 5.2 file sets the MF 6 terms so that they drop out (A_MU = 1 makes
+# LMUX' = LMUX; DPI = 0; CX_INV = 0), an MF 6 file sets PTX = 0. Camber is
+# zero in the plane, so PDX3 has no effect and no slot.
+TYRE_COEFFICIENTS = [
+    ("FNOMIN", "N", "nominal load"),
+    ("LFZO", "-", "nominal load scaling"),
+    ("PCX1", "-", "shape factor Cx"),
+    ("PDX1", "-", "peak friction at FNOMIN"),
+    ("PDX2", "-", "peak friction load variation"),
+    ("PEX1", "-", "curvature at FNOMIN"),
+    ("PEX2", "-", "curvature load variation"),
+    ("PEX3", "-", "curvature load variation, quadratic"),
+    ("PEX4", "-", "curvature asymmetry (driving against braking)"),
+    ("PKX1", "-", "slip stiffness Kxk / Fz at FNOMIN"),
+    ("PKX2", "-", "slip stiffness load variation"),
+    ("PKX3", "-", "slip stiffness exponent"),
+    ("PHX1", "-", "horizontal shift SHx at FNOMIN"),
+    ("PHX2", "-", "horizontal shift load variation"),
+    ("PVX1", "-", "vertical shift SVx / Fz at FNOMIN"),
+    ("PVX2", "-", "vertical shift load variation"),
+    ("PPX1", "-", "MF 6: slip stiffness, linear pressure term"),
+    ("PPX2", "-", "MF 6: slip stiffness, quadratic pressure term"),
+    ("PPX3", "-", "MF 6: peak friction, linear pressure term"),
+    ("PPX4", "-", "MF 6: peak friction, quadratic pressure term"),
+    ("DPI", "-", "MF 6: inflation pressure offset (p - NOMPRES) / NOMPRES (0 in MF 5.2)"),
+    ("A_MU", "-", "degressive friction constant of LMUX' in SVx (Pacejka 2012 eq. 4.E8): "
+                  "10 in MF 6, 1 in MF 5.2 (LMUX' = LMUX)"),
+    ("LMUX", "-", "friction scaling (road grip)"),
+    ("LKX", "-", "slip stiffness scaling (road grip)"),
+    ("LEX", "-", "curvature scaling (road grip)"),
+    ("LCX", "-", "shape scaling (road grip)"),
+    ("LHX", "-", "horizontal shift scaling"),
+    ("LVX", "-", "vertical shift scaling"),
+    ("PTX1", "-", "MF 5.2 relaxation length sigma / R0 at FNOMIN"),
+    ("PTX2", "-", "MF 5.2 relaxation length load variation"),
+    ("PTX3", "-", "MF 5.2 relaxation length exponent: exp(-PTX3 dfz)"),
+    ("LSGKP", "-", "MF 5.2 relaxation length scaling"),
+    ("CX_INV", "m/N", "MF 6: 1 / LONGITUDINAL_STIFFNESS, relaxation length Kxk / Cx (0 in "
+                      "MF 5.2)"),
+    ("PCFX1", "-", "MF 6: longitudinal carcass stiffness, linear load term"),
+    ("PCFX2", "-", "MF 6: longitudinal carcass stiffness, quadratic load term"),
+    ("PCFX3", "-", "MF 6: longitudinal carcass stiffness, pressure term"),
+    ("QSY1", "-", "rolling resistance moment coefficient My / (R0 Fz)"),
+]
+TYRE_WHEELS = (("R", "rear"), ("F", "front"))
+for _tag, _wheel in TYRE_WHEELS:
+    PARAMETERS += [(f"{_key}_{_tag}", _unit, f"{_wheel} tyre MF {_key}: {_meaning}")
+                   for _key, _unit, _meaning in TYRE_COEFFICIENTS]
 
 # Rider segments: mass, centre of mass along the segment, pitch inertia.
 _SEGMENTS = [
@@ -423,8 +462,6 @@ def build() -> ModelSpec:
         potential += k * (angle - rest) ** 2 / 2
 
     # -- tyres --
-    coeffs = {key: P[key] for key in ("FNOMIN", "PCX1", "PDX1", "PDX2", "PEX1", "PEX2", "PKX1",
-                                      "PKX2", "PKX3", "LMUX", "LKX", "LEX", "LCX")}
     tyre_out = []
     tyre_energy = 0
     # Transient slip (first-order states, single contact point, Pacejka 2012
@@ -437,7 +474,6 @@ def build() -> ModelSpec:
               Quantity("kappa_F", sm.Symbol("kappa_F", real=True), "-",
                        "front tyre transient longitudinal slip")]
     state_rates = []
-    relax = dict(coeffs, PTX1=P["PTX1"], UNLOADED_RADIUS=P["R0"])
     wheels = (("R", sm.zeros(2, 1), frame_rate + U["theta_R"]),
               ("F", hub_F, frame_rate + U["theta_F"]))
     tyre = {}
@@ -465,16 +501,26 @@ def build() -> ModelSpec:
         vsx = vx - spin * r_eff  # slip speed of the contact (> 0 braking)
         speed = sm.sqrt(vx ** 2 + P["v_low"] ** 2)
         kappa = -vsx / speed  # kinematic slip (output only)
-        sigma = tyre_mf.relaxation_length_expression(fz, relax, "5.2")
+        # one MF form for both versions (TYRE_COEFFICIENTS): the MF 6.1 Fx0
+        # at the pressure offset DPI (NOMPRES 1, pressure 1 + DPI gives
+        # dpi = DPI), its LMUX' with the wheel's A_MU
+        c = {key: P[f"{key}_{tag}"] for key, _, _ in TYRE_COEFFICIENTS}
+        mf = dict(c, NOMPRES=1, UNLOADED_RADIUS=P["R0"])
+        terms = tyre_mf.fx0_terms(state.symbol, fz, mf, "6.1", pressure=1 + c["DPI"],
+                                  a_mu=c["A_MU"])
+        fx, kxk, shx, svx = terms["fx0"], terms["kxk"], terms["shx"], terms["svx"]
+        fz0 = c["LFZO"] * c["FNOMIN"]
+        dfz = (sm.Max(fz, 0) - fz0) / fz0
+        carcass = (1 + c["PCFX1"] * dfz + c["PCFX2"] * dfz ** 2) * (1 + c["PCFX3"] * c["DPI"])
+        sigma = (tyre_mf.relaxation_length_expression(fz, mf, "5.2")
+                 + kxk * c["CX_INV"] / carcass)
         # slip dependence (bikemodels.tyre.transient): sigma times the secant
-        # ratio Fx0(k) / (Kxk k), 1 in the linear range, mu_slide Fz / Kxk when
-        # sliding, so a locked wheel does not store a whole relaxation length
-        # of carcass deflection; written smooth through k = 0 (SHx = SVx = 0
-        # for this tyre, checked by the runtime)
-        fx = tyre_mf.fx0_expression(state.symbol, fz, coeffs, "5.2")
-        kxk = tyre_mf.slip_stiffness_expression(fz, coeffs, "5.2")
-        k, eps = state.symbol, sm.Float(1e-4)
-        secant = (fx * k + kxk * eps ** 2) / (kxk * (k ** 2 + eps ** 2) + sm.Float(1e-9))
+        # ratio (Fx0(k) - SVx) / (Kxk (k + SHx)), 1 in the linear range,
+        # mu_slide Fz / Kxk when sliding, so a locked wheel does not store a
+        # whole relaxation length of carcass deflection; written smooth
+        # through k + SHx = 0
+        k, eps = state.symbol + shx, sm.Float(1e-4)
+        secant = ((fx - svx) * k + kxk * eps ** 2) / (kxk * (k ** 2 + eps ** 2) + sm.Float(1e-9))
         sigma = sm.sqrt((sigma * secant) ** 2 + P["sigma_min"] ** 2)
         state_rates.append((-vsx - speed * state.symbol) / sigma)
         # Material point of the wheel at the contact: centre - height z. Fz acts
@@ -483,7 +529,7 @@ def build() -> ModelSpec:
         # along the profile's tangent, at the material point.
         v_material_along = (vc[0] - spin * height + road_slope * vc[1]) / along
         F += generalized(fx, v_material_along) + generalized(fz, -depth_rate)
-        my = -P["QSY1"] * P["R0"] * fz * spin * P["R0"] / sm.sqrt(
+        my = -c["QSY1"] * P["R0"] * fz * spin * P["R0"] / sm.sqrt(
             (spin * P["R0"]) ** 2 + P["v_roll"] ** 2)
         F += generalized(my, spin)
         tyre[tag] = dict(fz=fz, fx=fx, kappa=kappa, depth=depth, vx=vx, centre=centre, vsx=vsx)

@@ -232,15 +232,25 @@ def test_scaling_a_frame_to_a_nan_size_is_refused():
 
 
 def test_a_step_too_long_for_its_inputs_says_so(model):
-    """20 ms at 500 bar fails at once (measured); the message points at the
-    step, not only at the projection, and the plant keeps its state."""
+    """A step of 12-20 ms at 400-500 bar from rolling fails at once; the
+    message points at the step, not only at the projection, and the plant
+    keeps its state. Which of these steps fails is a matter of where the
+    halved substeps land (measured: 20 ms at 500 bar failed, then passed
+    after a 1-ulp change of the tyre's relaxation rate), so the first
+    failing one of them is checked."""
     from bikemodels.braking.inputs import MAX_PRESSURE
     from bikemodels.errors import BikemodelsError
-    plant = model.plant(20 * KMH)
-    y = plant.native_plant.y
-    with pytest.raises(BikemodelsError, match="a shorter dt or a larger max_substeps"):
-        plant.step(limits.MAX_PLANT_STEP, p_front=MAX_PRESSURE)
-    assert plant.t == 0.0 and np.array_equal(plant.native_plant.y, y)
+    for dt in (limits.MAX_PLANT_STEP, 0.018, 0.015, 0.012):
+        for pressure in (MAX_PRESSURE, 0.8 * MAX_PRESSURE):
+            plant = model.plant(20 * KMH)
+            y = plant.native_plant.y
+            try:
+                plant.step(dt, p_front=pressure)
+            except BikemodelsError as exc:
+                assert "a shorter dt or a larger max_substeps" in str(exc)
+                assert plant.t == 0.0 and np.array_equal(plant.native_plant.y, y)
+                return
+    pytest.fail("no step of 12-20 ms at 400-500 bar failed")
 
 
 @pytest.mark.parametrize("pressures, name", [

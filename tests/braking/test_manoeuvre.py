@@ -156,7 +156,7 @@ def _dive_prediction(model):
     dpitch = (dz_rear - dz_front) / length
     c_lift = c - h * dpitch
     h_lift = h + dz_rear * c / length + dz_front * (1 - c / length)
-    my = v["QSY1"] * v["R0"] * weight
+    my = v["QSY1_F"] * v["R0"] * weight  # on the front tyre
     spin = (v["I_wheel_R"] + v["I_wheel_F"]) / v["R0"]
     return (weight * c_lift + my) / (eq.total_mass * h_lift + spin)
 

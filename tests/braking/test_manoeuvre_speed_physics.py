@@ -48,7 +48,8 @@ def test_steady_rolling_is_steady(good):
     # braking by rolling resistance alone: QSY1 (Fz_R + Fz_F) R0 / (hub height) over
     # the mass, wheel spin inertia aside (measured 0.0583 m/s^2 against 0.0594)
     v = model.parameters.values
-    drag = v["QSY1"] * v["R0"] * tyres[:, 0].sum() / (v["R0"] - tyres[:, 3].mean())
+    drag = (v["QSY1_R"] * tyres[0, 0] + v["QSY1_F"] * tyres[1, 0]) * v["R0"] / (
+        v["R0"] - tyres[:, 3].mean())
     assert -a == pytest.approx(drag / model.total_mass, rel=0.1)
     # each transient slip is the kinematic one, and each wheel turns down
     # with the bike: omega' r_eff = u_x' (slip speed constant)
@@ -67,9 +68,9 @@ def test_steady_rolling_against_the_no_slip_state(good):
     # kappa' = -QSY1 R0 / (r PKX1) within the wheel-inertia share
     v = model.parameters.values
     slips = y[-model.n_x:]
-    expected = -v["QSY1"] / (v["PKX1"] * v["LKX"])
+    expected = [-v[f"QSY1_{w}"] / (v[f"PKX1_{w}"] * v[f"LKX_{w}"]) for w in ("R", "F")]
     # measured -2.75e-4 and -2.71e-4 against -2.76e-4
-    assert slips == pytest.approx([expected, expected], rel=0.05)
+    assert slips == pytest.approx(expected, rel=0.05)
     # the wheels turn a little slower than rolling without slip
     i = model.index
     assert u[i("theta_R")] < u0[i("theta_R")] and u[i("theta_F")] < u0[i("theta_F")]

@@ -1,6 +1,7 @@
 """``bikemodels brake --tyre-front FILE.tir --tyre-rear FILE.tir``: any
-MF-Tyre property file the compiled tyre can carry, and one clear line with
-exit code 2 for the rest (in process, ``run_bikemodels``)."""
+MF-Tyre property file (MF 5.2 or 6.x), each wheel its own, and one clear
+line with exit code 2 for a file that is no tyre (in process,
+``run_bikemodels``)."""
 import json
 
 import pytest
@@ -60,23 +61,32 @@ def test_a_stickier_tyre_brakes_harder_and_locks_later(brake, tyre_files):
 def test_the_api_takes_the_same_files(tyre_files):
     sticky = tyre_files["sticky"]
     values = assemble("test_rider", grip="worst", tyre_front=sticky, tyre_rear=sticky).values
-    assert values["PDX1"] == 1.30
-    assert assemble("test_rider", grip="worst").values["PDX1"] == 1.187216
+    assert values["PDX1_F"] == values["PDX1_R"] == 1.30
+    shipped = assemble("test_rider", grip="worst").values
+    assert shipped["PDX1_F"] == shipped["PDX1_R"] == 1.187216
+
+
+def test_each_wheel_takes_its_own_file(tyre_files):
+    values = assemble("test_rider", grip="worst", tyre_front=tyre_files["sticky"]).values
+    assert values["PDX1_F"] == 1.30 and values["PDX1_R"] == 1.187216
+
+
+@pytest.mark.parametrize("name", ["chrono_mf_185_80R14.tir", "briann92_mf61_example.tir"])
+def test_car_tyre_files_with_shifts_and_mf61_run(brake, name):
+    # a car tyre with load-dependent curvature and relaxation (PEX3, PTX2,
+    # ...) and an MF 6.1 file: the compiled tyre carries every term
+    out, run = brake("--tyre-front", TIR_DIR / name)
+    assert out.returncode == 0, out.stderr
+    assert run["summary"]["peak_deceleration"] > 0
 
 
 @pytest.mark.parametrize("front, rear, message", [
     ("garbage", "garbage", "garbage.tir:1: content before the first [SECTION] header"),
     ("nothere", "nothere", "nothere.tir: no such file"),
-    ("sticky", None, "differs from the front tyre in PDX1"),
-    ("vw", "vw", "compiled tyre has no PTX2 term"),
-    ("mf61", "mf61", "MF 6.1; the braking model's compiled tyre is MF 5.2"),
+    ("garbage", None, "garbage.tir:1: content before the first [SECTION] header"),
 ])
 def test_bad_tyre_files_exit_2_with_one_line(brake, tyre_files, tmp_path, front, rear, message):
     def path(name):
-        if name == "vw":
-            return TIR_DIR / "chrono_mf_185_80R14.tir"  # a car tyre with load-dependent terms
-        if name == "mf61":
-            return TIR_DIR / "briann92_mf61_example.tir"
         return tyre_files.get(name, tmp_path / f"{name}.tir")
 
     args = ["--tyre-front", path(front)] + (["--tyre-rear", path(rear)] if rear else [])

@@ -43,7 +43,7 @@ def lockup_time(model, speed, rate, level):
     """Lock-up time [s] of ``model``'s front wheel braked from ``speed``
     [m/s] with the pressure ramp ``rate`` [Pa/s] to ``level`` [Pa]: from
     the model's parameters and static equilibrium only."""
-    v = model.parameters.values
+    v = dict(model.parameters.values, **model.parameters.tyre("front"))
     eq = model.static_equilibrium()
     mass = eq.total_mass
     m_eff = mass + v["I_wheel_R"] / v["R0"] ** 2

@@ -15,9 +15,9 @@ rise RATE [bar/s] to LEVEL [bar], hold HOLD [s], release at RELEASE [bar/s]),
 until the input ends, the bike stands or noses over. --road: a road height
 profile (CSV ``x [m],z [m]``, or a cosine bump HEIGHT high and LENGTH long
 starting POSITION ahead of the rear hub's start, all in m; flat road without).
---tyre-front, --tyre-rear: MF-Tyre property files (default the shipped
-47-622 tyre; the compiled model carries one tyre for both wheels, so give
-the same file for both); the radius and vertical stiffness stay the frame's.
+--tyre-front, --tyre-rear: MF-Tyre property files, MF 5.2 or 6.x, one per
+wheel (default the shipped 47-622 tyre); the radius and vertical stiffness
+stay the frame's.
 --sensors: the instruments' settings, a TOML file with a [sensors] table of
 bikemodels.braking.SensorSpec's fields (pulse-wheel teeth, speed time-out,
 pressure range and resolution, sample-and-hold rate, noise and seed; see

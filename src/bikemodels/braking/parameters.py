@@ -10,6 +10,7 @@ The springs are relaxed in that posture (rest angles and lengths).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -245,7 +246,49 @@ class BrakingParameters:
                                              "rebuild the package)")
         return np.array([self.values[n] for n in names], dtype=float)
 
+    def with_posture_values(self, **changes) -> "BrakingParameters":
+        """:meth:`with_values`, then the rider's sitting posture solved again
+        for the changed geometry (saddle G, grip H, pedal, hip offset, segment
+        lengths, the fixed hand, foot and pelvis angles) and the springs
+        relaxed in it: the rest angles and lengths follow, as in
+        :func:`assemble`. An unreachable grip or pedal: ParameterError."""
+        derived = sorted(k for k in changes if k.startswith("rest_") or k in ("L0_arm", "L0_leg"))
+        if derived:
+            raise ParameterError(derived[0], "follows from the rider's posture (the springs' "
+                                             "rest); change the geometry instead")
+        new = self.with_values(**changes)
+        posture = solve_posture(new.values, self.rider)
+        return BrakingParameters(_relaxed_in(new.values, posture), self.frame, self.rider,
+                                 self.grip, posture, list(self.notes))
+
+    def tyre(self, wheel) -> dict:
+        """One wheel's Magic Formula slots by TIR key ({'PDX1': ...}),
+        ``wheel`` 'front' or 'rear'."""
+        tags = {"front": "F", "rear": "R"}
+        if wheel not in tags:
+            raise ParameterError("wheel", f"must be 'front' or 'rear', got {wheel!r}")
+        return {k: self.values[f"{k}_{tags[wheel]}"] for k in TYRE_KEYS}
+
+    def value(self, name) -> float:
+        """The value of slot ``name``; a tyre key without its wheel's suffix
+        (``LMUX`` for ``LMUX_F`` and ``LMUX_R``) when both wheels share it."""
+        if name in self.values:
+            return self.values[name]
+        if name in TYRE_KEYS:
+            front, rear = self.values[f"{name}_F"], self.values[f"{name}_R"]
+            if front != rear:
+                raise ParameterError(name, f"differs between the wheels ({name}_F = {front:g}, "
+                                           f"{name}_R = {rear:g}); name {name}_F or {name}_R")
+            return front
+        raise ParameterError(name, "no such model parameter")
+
     def with_values(self, **changes) -> "BrakingParameters":
+        """A copy with some slots changed; a tyre key without its wheel's
+        suffix (``LMUX=0.5``) changes it on both wheels."""
+        for key in [k for k in changes if k in TYRE_KEYS and k not in self.values]:
+            value = changes.pop(key)
+            for tag in WHEELS:
+                changes.setdefault(f"{key}_{tag}", value)
         for key, value in changes.items():
             if key not in self.values:
                 raise ParameterError(key, "no such model parameter")
@@ -256,47 +299,81 @@ class BrakingParameters:
                                  self.frame, self.rider, self.grip, self.posture, list(self.notes))
 
 
+#: Each wheel's Magic Formula slots in the compiled model, by TIR key: the
+#: slot of key K is K_R on the rear wheel, K_F on the front
+#: (codegen/braking_ebike.py TYRE_COEFFICIENTS: one form for MF 5.2 and 6.x).
+TYRE_KEYS = ("FNOMIN", "LFZO", "PCX1", "PDX1", "PDX2", "PEX1", "PEX2", "PEX3", "PEX4", "PKX1",
+             "PKX2", "PKX3", "PHX1", "PHX2", "PVX1", "PVX2", "PPX1", "PPX2", "PPX3", "PPX4",
+             "DPI", "A_MU", "LMUX", "LKX", "LEX", "LCX", "LHX", "LVX", "PTX1", "PTX2", "PTX3",
+             "LSGKP", "CX_INV", "PCFX1", "PCFX2", "PCFX3", "QSY1")
+WHEELS = {"R": "tyre_rear", "F": "tyre_front"}
+# taken from the file as they are (scaling factors default to 1, polynomial
+# terms to 0: tyre.magic_formula.longitudinal_coefficients)
+_FROM_FILE = ("FNOMIN", "LFZO", "PCX1", "PDX1", "PDX2", "PEX1", "PEX2", "PEX3", "PEX4", "PKX1",
+              "PKX2", "PKX3", "PHX1", "PHX2", "PVX1", "PVX2", "LHX", "LVX", "QSY1")
+
+
+def _file_error(props, key, message):
+    entry = props.entry(key) if props is not None else None
+    return FileFormatError(props.path, entry.line if entry else None, message, key=key)
+
+
 def tyre_values(grip="good", tir=None) -> dict:
-    """MF 5.2 coefficients of a tyre (default the shipped 47-622; ``tir``: any
-    MF-Tyre property file) and the grip's scaling (the file's
-    [BIKEMODELS_GRIPS] section, else fitted to the grip's Burckhardt curve)."""
+    """One wheel's Magic Formula slots (:data:`TYRE_KEYS`, unsuffixed) from
+    a tyre: default the shipped 47-622, ``tir`` any MF-Tyre property file,
+    MF 5.2 (PAC2002) or MF 6.1/6.2, at the file's inflation pressure
+    (INFLPRES, else NOMPRES). The grip's scaling LMUX, LKX, LEX, LCX comes
+    from the file's [BIKEMODELS_GRIPS] section, else it is fitted to the
+    grip's Burckhardt curve; the other scaling factors (LFZO, LHX, LVX,
+    LSGKP) are the file's. The compiled tyre has no camber (PDX3 drops out)
+    and uses QSY1 alone for the rolling resistance."""
     if not isinstance(grip, str) or grip not in tyre.GRIPS:
         raise ParameterError("grip", f"unknown grip {grip!r}; known: {', '.join(tyre.GRIPS)}")
     props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
     mf = tyre.MagicFormula(props)
     c = mf.coefficients
-    where = "the shipped 47-622 tyre" if tir is None else str(tir)
-    if mf.version != "5.2":  # 6.x: pressure terms, relaxation from the carcass stiffness
-        raise ParameterError("tyre", f"{where}: MF {mf.version}; the braking model's compiled "
-                                     "tyre is MF 5.2 (PAC2002)")
-    out = {k: float(c.get(k, 0.0) or 0.0) for k in ("FNOMIN", "PCX1", "PDX1", "PDX2", "PEX1",
-                                                    "PEX2", "PKX1", "PKX2", "PKX3")}
-    out["QSY1"] = float(c.get("QSY1", 0.0) or 0.0)
-    out["PTX1"] = float(c.get("PTX1", 0.0) or 0.0)
-    for key in ("PTX2", "PTX3", "PEX3", "PEX4", "PDX3", "PHX1", "PHX2", "PVX1", "PVX2"):
-        if float(c.get(key, 0.0) or 0.0) != 0.0:
-            raise ParameterError(key, f"{where}: the braking model's compiled tyre has no "
-                                      f"{key} term (no shifts, camber or load-dependent "
-                                      f"curvature and relaxation); it must be 0")
+    if c["LMUV"] != 0.0:
+        raise _file_error(props, "LMUV", "friction that falls with slip speed (LMUV != 0) is "
+                                         "not in the braking model's compiled tyre; set it to 0")
+    out = {k: float(c[k]) for k in _FROM_FILE}
+    zero = dict.fromkeys(("PPX1", "PPX2", "PPX3", "PPX4", "DPI", "PTX1", "PTX2", "PTX3",
+                          "CX_INV", "PCFX1", "PCFX2", "PCFX3"), 0.0)
+    if mf.version == "5.2":
+        # the MF 6 terms drop out: A_MU = 1 makes LMUX' = LMUX
+        out.update(zero, A_MU=1.0, LSGKP=float(c["LSGKP"]),
+                   **{k: float(c[k]) for k in ("PTX1", "PTX2", "PTX3")})
+    else:  # MF 6.x: pressure terms at the file's pressure, relaxation Kxk / Cx
+        stiffness = c["LONGITUDINAL_STIFFNESS"]
+        if stiffness is not None and not stiffness > 0:
+            raise _file_error(props, "LONGITUDINAL_STIFFNESS",
+                              "an MF 6 tyre's relaxation length is Kxk / Cx: the longitudinal "
+                              "carcass stiffness Cx [N/m] must be positive")
+        nominal = c["NOMPRES"]
+        pressure = next((c[k] for k in ("INFLPRES", "NOMPRES") if c[k] is not None), None)
+        dpi = (pressure - nominal) / nominal if nominal else 0.0  # as MagicFormula
+        out.update(zero, A_MU=float(mf.a_mu), LSGKP=1.0, DPI=float(dpi),
+                   CX_INV=0.0 if stiffness is None else 1.0 / float(stiffness),
+                   **{k: float(c[k]) for k in ("PPX1", "PPX2", "PPX3", "PPX4", "PCFX1",
+                                               "PCFX2", "PCFX3")})
+    if not (out["PTX1"] * out["LSGKP"] > 0 or out["CX_INV"] > 0):  # sigma(FNOMIN) = 0
+        # as tyre.TransientSlip: no relaxation data, the slip follows the
+        # kinematic slip (here within the relaxation floor sigma_min)
+        warnings.warn(f"{props.path}: no relaxation data (PTX1..3 = 0 or no "
+                      "LONGITUDINAL_STIFFNESS): the braking model's transient slip follows "
+                      "the kinematic slip within sigma_min", tyre.TyreFileWarning, stacklevel=3)
     scaling = tyre.grip_scaling(mf, grip)
     out.update({k: float(scaling[k]) for k in ("LMUX", "LKX", "LEX", "LCX")})
     return out
 
 
 def both_tyres(grip="good", tyre_front=None, tyre_rear=None) -> dict:
-    """The model's tyre coefficients from the front and rear MF-Tyre files
-    (None: the shipped 47-622). The compiled model carries one coefficient
-    set for both wheels, so the two must give the same one."""
+    """The model's tyre slots of both wheels (K_F from ``tyre_front``, K_R
+    from ``tyre_rear``; None: the shipped 47-622), each wheel its own file."""
     front = tyre_values(grip, tyre_front)
-    if tyre_rear == tyre_front:
-        return front
-    rear = tyre_values(grip, tyre_rear)
-    differ = sorted(k for k in front if front[k] != rear[k])
-    if differ:
-        raise ParameterError("tyre_rear", f"differs from the front tyre in {', '.join(differ)}: "
-                                          "the compiled braking model carries one tyre for "
-                                          "both wheels; give the same file for both")
-    return front
+    rear = front if tyre_rear == tyre_front else tyre_values(grip, tyre_rear)
+    out = {f"{k}_F": v for k, v in front.items()}
+    out.update({f"{k}_R": v for k, v in rear.items()})
+    return out
 
 
 def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip="good",
@@ -345,7 +422,13 @@ def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip
     g_new = np.array([v["B_x"], v["B_z"]]) + height * bg / np.linalg.norm(bg)
     v["G_x"], v["G_z"] = float(g_new[0]), float(g_new[1])
     posture = solve_posture(v, rider)
+    return BrakingParameters(_relaxed_in(v, posture), frame, rider, grip, posture, notes)
+
+
+def _relaxed_in(values, posture) -> dict:
+    """``values`` with the springs relaxed in ``posture`` (rest angles and lengths)."""
+    v = dict(values)
     for joint, angle in posture.angles.items():
         v[f"rest_{joint}"] = angle
     v["L0_arm"], v["L0_leg"] = posture.arm_length, posture.leg_length
-    return BrakingParameters(v, frame, rider, grip, posture, notes)
+    return v
