@@ -141,3 +141,20 @@ def test_csv_output_and_plot_together(brake, tmp_path):
                 "--format", "csv", "--plot", "out.png")
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("time [s],") and (tmp_path / "out.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("changes, key", [({"k_tyre": "1e4"}, "k_tyre"),
+                                          ({"k_fork": "1e3", "fork_travel": "0.3"}, "k_fork")])
+def test_a_frame_without_static_equilibrium_names_its_key(brake, tmp_path, changes, key):
+    # within the frame's limits, but too soft to carry the bike and rider
+    # inside the equilibrium search: the error names the spring, not only
+    # "no static equilibrium found"
+    from bikemodels.braking.parameters import DATA
+    lines = [f"{line.split('=')[0].strip()} = {changes[line.split('=')[0].strip()]}"
+             if line.split("=")[0].strip() in changes else line
+             for line in (DATA / "frame_61.toml").read_text().splitlines()]
+    (tmp_path / "soft.toml").write_text("\n".join(lines) + "\n")
+    out = brake(*ARGS, "--frame", "soft.toml")
+    assert out.returncode == 2 and out.stdout == "", out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "no static equilibrium found" in out.stderr and f"'{key}'" in out.stderr

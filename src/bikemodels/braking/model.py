@@ -164,8 +164,7 @@ class BrakingModel:
         """Standstill coordinates; ``levenberg_marquardt_first=False`` skips the
         fast first try (below) for the bounded trust region's own root."""
         # the free coordinates; their accelerations are the residual
-        unknown = [self._i[k] for k in ("z", "pitch", "fork", "seat_x", "seat_z", "spine",
-                                        "neck")]
+        unknown = [self._i[k] for k in self._UNKNOWN]
         q0 = self.rest_posture()
         q0[self._i["z"]] = self._pv["R0"] - 0.003 + (self.road.at(0.0)[0] if self.road else 0.0)
         q0[self._i["fork"]] = 0.01
@@ -234,9 +233,39 @@ class BrakingModel:
         q = self.close_loops(q)
         udot, _ = self.native.accelerations(q, zero_u, self.p)
         if np.max(np.abs(udot[unknown])) > 1e-6:
-            raise BikemodelsError(f"no static equilibrium found (largest acceleration "
-                                  f"{np.max(np.abs(udot[unknown])):.3g})")
+            raise self._no_equilibrium(sol.x, x0, lo, hi, np.max(np.abs(udot[unknown])))
         return q
+
+    # The spring that holds each free coordinate of the static equilibrium
+    # (frame, then passive-rider keys): the search ends at a bound of the
+    # coordinate when that spring is too soft to carry the load there.
+    _HELD_BY = {"z": ("k_tyre", "frame", "the tyres sink more than 3 cm"),
+                "fork": ("k_fork", "frame", "the fork sinks beyond its search range (8 cm)"),
+                "pitch": ("k_fork", "frame", "the frame pitches beyond 0.2 rad"),
+                "seat_x": ("k_seat_x", "passive-rider", "the rider slides on the saddle "
+                                                        "beyond 6 cm"),
+                "seat_z": ("k_seat", "passive-rider", "the rider sinks into the saddle "
+                                                      "beyond 8 cm"),
+                "spine": ("k_spine", "passive-rider", "the torso bends beyond 0.6 rad"),
+                "neck": ("k_neck", "passive-rider", "the head bends beyond 0.6 rad")}
+    _UNKNOWN = ("z", "pitch", "fork", "seat_x", "seat_z", "spine", "neck")
+
+    def _no_equilibrium(self, x, x0, lo, hi, acceleration):
+        """The failure as a ParameterError naming the parameter file's key
+        whose spring cannot hold the coordinate that ran into its search
+        bound (the one pushed farthest past its start, relative to its range);
+        a BikemodelsError when none did."""
+        span = hi - lo
+        at_bound = (x - lo < 1e-6 * span) | (hi - x < 1e-6 * span)
+        if not at_bound.any():
+            return BikemodelsError(f"no static equilibrium found (largest acceleration "
+                                   f"{acceleration:.3g})")
+        moved = np.where(at_bound, np.abs(x - x0) / span, -1.0)
+        coordinate = self._UNKNOWN[int(np.argmax(moved))]
+        key, source, what = self._HELD_BY[coordinate]
+        return ParameterError(key, f"no static equilibrium found: {what} ({key} = "
+                                   f"{self._pv[key]:g} in the {source} file, largest "
+                                   f"acceleration {acceleration:.3g}); give a stiffer {key}")
 
     def rolling_state(self, q, speed):
         """Speeds for rolling at ``speed`` [m/s] without slip in configuration q."""
