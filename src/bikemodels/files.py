@@ -76,8 +76,9 @@ def read_toml(path, limit: int = MAX_TOML_BYTES) -> dict:
         raise FileFormatError(path, getattr(exc, "lineno", None), str(exc)) from None
 
 
-# a unit is letters, or letters per letters (km/h, deg/s)
-_UNIT_HEADER = re.compile(r"^\s*([A-Za-z_ ]+?)\s*\[\s*([A-Za-z]+(?:/[A-Za-z]+)?)\s*\]\s*$")
+# a unit: letters with an optional power (m/s^2, m/s2), over at most one more
+_UNIT_HEADER = re.compile(
+    r"^\s*([A-Za-z_ ]+?)\s*\[\s*([A-Za-z]+(?:\^?\d)?(?:/[A-Za-z]+(?:\^?\d)?)?)\s*\]\s*$")
 
 
 def read_unit_csv(path, limit: int, limit_name: str, column, required: dict, example: str,

@@ -108,7 +108,9 @@ def test_measurement_csv_units_are_converted(tmp_path):
     ("time [s],pressure [bar],vehicle speed [km/h]\n0,0,18\n0.2,1,nan\n",
      "run.csv:3: not finite: 'nan'"),
     ("time [s],pressure [bar],acceleration [m/s]\n0,0,1\n1,1,1\n",
-     "IMU specific force is not yet an output"),
+     "give the IMU's specific force in frame axes as 'imu fx"),
+    ("time [s],pressure [bar],imu fx [m/s]\n0,0,1\n1,1,1\n",
+     r"run.csv:1: unknown imu fx unit \[m/s\]"),
 ])
 def test_bad_measurement_csv(tmp_path, text, message):
     with pytest.raises(FileFormatError, match=message):
@@ -117,7 +119,8 @@ def test_bad_measurement_csv(tmp_path, text, message):
 
 @pytest.mark.parametrize("names, kwargs, message", [
     (["bogus"], {}, "parameter 'bogus': no such model parameter"),
-    (["G_x"], {}, "sets the rider's posture"),
+    (["rest_hip"], {}, "follows from the rider's posture"),
+    (["L0_arm"], {}, "follows from the rider's posture"),
     (["mu_pad", "mu_pad"], {}, "named twice"),
     (["LMUX"], {}, "has no default bounds"),
     (["c_fork"], {"bounds": {"c_fork": (-1.0, 5000.0)}}, "outside its limits"),

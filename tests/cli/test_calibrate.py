@@ -58,7 +58,7 @@ GOOD = "time [s],pressure [bar],vehicle speed [km/h]\n0,0,18\n0.002,1,17.9\n0.00
     ("time [s],pressure [bar],vehicle speed [km/h]\n0,0,18\n0.2,1,NaN\n",
      "run.csv:3: not finite: 'NaN'"),
     ("time [s],pressure [bar],specific force [m/s]\n0,0,1\n1,1,1\n",
-     "IMU specific force is not yet an output"),
+     "give the IMU's specific force in frame axes as 'imu fx"),
 ])
 def test_bad_measurement_exits_2_with_one_line(run_bikemodels, tmp_path, text, message):
     path = tmp_path / "run.csv"

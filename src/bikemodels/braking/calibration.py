@@ -16,6 +16,14 @@ bounds (default braking.limits); unless ``speed`` is given, the speed at
 the start of braking is fitted with them. Standard errors come from the
 Jacobian at the optimum, scaled by the reduced chi-square.
 
+What can be fitted: any slot of the parameter vector (BrakingParameters.values:
+brake hardware mu_pad, A_piston, ...; the fork, tyre springs and masses; the
+passive rider's spring-dampers k_arm, c_arm, k_leg, ..., k_seat, c_seat);
+a tyre key without its wheel's suffix (LMUX) for both wheels; and the
+geometry that sets the rider's posture (POSTURE_KEYS: saddle G_x, G_z, grip
+H_x, H_z, segment lengths, fixed angles psi_*), the posture solved again at
+each trial. The springs' rest (rest_*, L0_arm, L0_leg) follows the posture.
+
 Calibration is what a user does with their own data; it is no validation
 of the model (tests/data/published/braking.md).
 """
@@ -33,16 +41,19 @@ from . import limits
 from .manoeuvre import BrakingResult, Manoeuvre, run
 from .measurement import Measurement, read_measurement_csv
 from .model import BrakingModel
-from .parameters import BrakingParameters
+from .parameters import TYRE_KEYS, BrakingParameters
+from .sensors import SensorSpec
 
-#: The slots that set the rider's posture (solve_posture reads them; the
-#: rest angles follow from them): changed alone they would leave the rest
-#: posture of the old geometry. Change them in the frame or rider file.
+#: The slots that set the rider's posture (solve_posture reads them): a fit
+#: of any of them solves the posture again at every trial and relaxes the
+#: springs in it (BrakingParameters.with_posture_values); the rest angles
+#: and lengths (rest_*, L0_arm, L0_leg) follow and are not fitted.
 POSTURE_KEYS = frozenset({
     "B_x", "B_z", "G_x", "G_z", "H_x", "H_z", "pedal_dx", "pedal_dz", "hip_dx", "hip_dz",
     "psi_foot", "psi_pelvis", "psi_hand", "ball_a", "ball_n", "L_thigh", "L_shank", "L_pelvis",
-    "L_grip", "L_upper_arm", "L_lower_arm", "L_torso", "L0_arm", "L0_leg",
+    "L_grip", "L_upper_arm", "L_lower_arm", "L_torso",
 })
+_RELAXED = ("L0_arm", "L0_leg")  # and rest_*: the springs' rest, from the posture
 #: A parameter is unidentifiable when this relative change of it changes the
 #: weighted sum of squares by less than one (less than the noise) ...
 EFFECT_STEP = 0.1
@@ -99,7 +110,7 @@ class Calibration:
 
 
 def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=None,
-              speed=None, starts=1, seed=0, rtol=1e-7) -> Calibration:
+              speed=None, starts=1, seed=0, rtol=1e-7, sensors=None) -> Calibration:
     """Fit the model's ``parameters`` (names of its parameter vector, e.g.
     ``["mu_pad", "c_fork"]``) to ``measurement`` (a Measurement or a CSV path).
 
@@ -110,14 +121,17 @@ def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=N
     the start speed [m/s] (default fitted, from the first speed sample);
     ``starts``: fits from that many starts (the given values, then points
     drawn with ``seed`` in the bounds, log-uniform over a wide range), the
-    lowest cost kept; ``rtol``: the integrator's tolerance.
+    lowest cost kept; ``rtol``: the integrator's tolerance; ``sensors``: the
+    test bike's instruments (a SensorSpec: pulse-wheel teeth, time-out, ...;
+    default SensorSpec()), whose readings the measurement's imu and pulse
+    columns are fitted against.
     """
     base, road = _base(model_or_parameters)
     if not isinstance(measurement, Measurement):
         measurement = read_measurement_csv(measurement)
     names = _names(parameters, base)
     lo, hi = _bounds(names, bounds, base)
-    x0 = np.clip([base.values[n] for n in names], lo, hi)
+    x0 = np.clip([base.value(n) for n in names], lo, hi)
     if speed is None:
         lo, hi = np.append(lo, 0.01), np.append(hi, limits.MAX_SPEED)
         x0 = np.append(x0, np.clip(_first_speed(measurement), lo[-1], hi[-1]))
@@ -126,8 +140,12 @@ def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=N
         limits.check_input("speed", speed, 0.0, limits.MAX_SPEED, "m/s")
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < 1:
         raise ParameterError("starts", f"must be a whole number >= 1, got {starts!r}")
+    if sensors is None:
+        sensors = SensorSpec()
+    if not isinstance(sensors, SensorSpec):
+        raise ParameterError("sensors", f"must be a SensorSpec, got {type(sensors).__name__}")
     noise = _sigma(measurement, sigma)
-    problem = _Problem(base, road, measurement, names, speed, noise, rtol)
+    problem = _Problem(base, road, measurement, names, speed, noise, rtol, sensors)
     scale = np.where(x0 != 0, np.abs(x0), hi - lo)
     best, tried = None, []
     for start in _starts(x0, lo, hi, starts, seed, keep_last=speed is None):
@@ -168,13 +186,15 @@ def _names(parameters, base):
     if not names:
         raise ParameterError("parameters", "name one or more parameters to fit")
     for name in names:
-        if not isinstance(name, str) or name not in base.values:
+        if not isinstance(name, str) or (name not in base.values and name not in TYRE_KEYS):
             raise ParameterError(name if isinstance(name, str) else "parameters",
                                  "no such model parameter (the names of "
-                                 "BrakingParameters.values, e.g. mu_pad, c_fork, k_fork)")
-        if name in POSTURE_KEYS or name.startswith("rest_"):
-            raise ParameterError(name, "sets the rider's posture; change it in the frame or "
-                                       "rider file and assemble again instead of fitting it")
+                                 "BrakingParameters.values, e.g. mu_pad, c_fork, k_fork; a "
+                                 "tyre key without _F or _R, e.g. LMUX, fits both wheels')")
+        if name in _RELAXED or name.startswith("rest_"):
+            raise ParameterError(name, "follows from the rider's posture (the springs' rest); "
+                                       "fit the geometry that sets the posture instead (e.g. "
+                                       "G_x, H_z, psi_pelvis)")
     if len(set(names)) != len(names):
         raise ParameterError("parameters", "a parameter is named twice")
     return names
@@ -215,7 +235,8 @@ def _bounds(names, bounds, base):
 
 
 def _first_speed(measurement):
-    for name in ("vehicle_speed", "rear_wheel_speed", "front_wheel_speed"):
+    for name in ("vehicle_speed", "rear_wheel_speed", "front_wheel_speed", "rear_pulse_speed",
+                 "front_pulse_speed"):
         if name in measurement.signals:
             return float(measurement.signals[name][0])
     raise ParameterError("speed", "the measurement has no speed signal: give the speed at "
@@ -268,9 +289,10 @@ def _starts(x0, lo, hi, count, seed, keep_last):
 class _Problem:
     """One simulation per parameter vector: the model's residuals."""
 
-    def __init__(self, base, road, measurement, names, speed, sigma, rtol):
+    def __init__(self, base, road, measurement, names, speed, sigma, rtol, sensors):
         self.base, self.road, self.m = base, road, measurement
         self.names, self.speed, self.sigma, self.rtol = names, speed, sigma, rtol
+        self.sensors = sensors
         dt = float(np.median(np.diff(measurement.time)))
         self.sample_rate = 1.0 / dt
         # the run's samples fall on the measurement's (uniform) times
@@ -280,12 +302,16 @@ class _Problem:
     def simulate(self, x):
         values = dict(zip(self.names, map(float, x)))
         speed = values.pop(SPEED, self.speed)
-        params = self.base.with_values(**values)
+        if POSTURE_KEYS.intersection(values):
+            params = self.base.with_posture_values(**values)
+        else:
+            params = self.base.with_values(**values)
         model = BrakingModel(params, road=self.road)
         self.simulations += 1
         result = run(model, Manoeuvre(speed, self.m.pressure, free_roll=self.free_roll,
                                       sample_rate=self.sample_rate, rtol=self.rtol,
-                                      atol=self.rtol * 1e-2, stop_at_nose_over=False))
+                                      atol=self.rtol * 1e-2, stop_at_nose_over=False,
+                                      sensors=self.sensors))
         t = result.signals["time"].to_numpy()
         # after a standstill (the run's end) the model holds its last state
         fitted = {name: np.interp(self.m.time, t, result.signals[name].to_numpy())

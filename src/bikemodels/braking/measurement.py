@@ -6,11 +6,18 @@ the first row = the start of braking. Columns:
 
     time [s|ms], pressure [bar|Pa|kPa|MPa|mbar|psi], rear pressure [...] (optional)
     vehicle speed [m/s|km/h], front wheel speed [...], rear wheel speed [...],
-    pitch rate [rad/s|deg/s] (positive nose down), fork travel [m|mm]
+    pitch rate [rad/s|deg/s] (positive nose down), fork travel [m|mm],
+    imu fx [m/s^2|g], imu fz [m/s^2|g], imu pitch rate [rad/s|deg/s],
+    front pulse speed [m/s|km/h], rear pulse speed [m/s|km/h]
 
 and at least one of the measured signals. Wheel speeds are circumferential
-(omega R0). IMU specific force is not yet an output of the model and is
-refused.
+(omega R0). The imu and pulse columns are the instruments' readings, named
+and defined as in bikemodels.braking.sensors: the IMU's specific force in
+frame axes at the data-acquisition box (at rest on a level road imu fz reads
++g) and its gyro, the speeds a controller derives from the pulse wheels
+(fitted against the model's readings with the calibration's SensorSpec:
+give the test bike's teeth and time-out). A column name may also be the
+signal's own name (``imu_fx [m/s^2]``).
 """
 from __future__ import annotations
 
@@ -24,16 +31,25 @@ from ..files import file_path, read_unit_csv
 from .inputs import MAX_FILE_BYTES, PressureSeries, series_from_columns, time_or_pressure_column
 
 _SPEED = {"m/s": 1.0, "km/h": 1 / 3.6}
+_RATE = {"rad/s": 1.0, "deg/s": math.pi / 180}
+_FORCE = {"m/s^2": 1.0, "m/s2": 1.0, "g": 9.80665}  # specific force; g standard (ISO 80000-3)
 #: The signals a measurement may hold (the model's signal columns), their
 #: header names and units (unit name -> scale to SI).
 SIGNALS = {
     "vehicle_speed": (("vehicle speed", "speed"), _SPEED),
     "front_wheel_speed": (("front wheel speed",), _SPEED),
     "rear_wheel_speed": (("rear wheel speed",), _SPEED),
-    "pitch_rate": (("pitch rate",), {"rad/s": 1.0, "deg/s": math.pi / 180}),
+    "pitch_rate": (("pitch rate",), _RATE),
     "fork_deflection": (("fork travel", "fork deflection"), {"m": 1.0, "mm": 1e-3}),
+    # the instruments' readings (bikemodels.braking.sensors)
+    "imu_fx": (("imu fx",), _FORCE),
+    "imu_fz": (("imu fz",), _FORCE),
+    "imu_pitch_rate": (("imu pitch rate",), _RATE),
+    "front_pulse_speed": (("front pulse speed",), _SPEED),
+    "rear_pulse_speed": (("rear pulse speed",), _SPEED),
 }
-_REFUSED = ("acceleration", "specific force", "accel", "imu")
+#: Columns that name an acceleration the model does not read as such.
+_ASK_FOR_IMU = ("acceleration", "specific force", "accel")
 
 
 @dataclass(frozen=True)
@@ -77,9 +93,9 @@ def _column(name, unit, path, line):
                 raise FileFormatError(path, line, f"unknown {names[0]} unit [{unit}]; use "
                                       f"{', '.join(units)}")
             return signal, units[unit_key]
-    if any(word in key for word in _REFUSED):
-        raise FileFormatError(path, line, f"column {name.strip()!r}: IMU specific force is not "
-                              "yet an output of the braking model; leave it out")
+    if any(word in key for word in _ASK_FOR_IMU):
+        raise FileFormatError(path, line, f"column {name.strip()!r}: give the IMU's specific "
+                              "force in frame axes as 'imu fx [m/s^2]' and 'imu fz [m/s^2]'")
     raise FileFormatError(path, line, f"unknown column {name.strip()!r}; expected 'time [s]', "
                           "'pressure [bar]', optionally 'rear pressure [bar]', and any of "
                           + ", ".join(f"'{names[0]} [{next(iter(SIGNALS[s][1]))}]'"
