@@ -79,3 +79,17 @@ def test_bad_request_exits_2_with_one_line(run_bikemodels, tmp_path, args, messa
     proc = run_bikemodels("calibrate", "--measurement", path, *args)
     assert proc.returncode == 2 and proc.stdout == ""
     assert len(proc.stderr.splitlines()) == 1 and message in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize("option, content, message", [
+    ("--sensors", "[sensors]\nteeth = -3\n", "teeth"),
+    ("--tyre-front", "\x00 not a tyre\n", "content before the first [SECTION] header"),
+])
+def test_bad_sensor_and_tyre_files_exit_2_with_one_line(run_bikemodels, measurement, tmp_path,
+                                                        option, content, message):
+    path = tmp_path / "bad.file"
+    path.write_text(content)
+    proc = run_bikemodels("calibrate", "--measurement", measurement, "--fit", "mu_pad",
+                          option, path)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert len(proc.stderr.splitlines()) == 1 and message in proc.stderr, proc.stderr

@@ -2,18 +2,25 @@
 
     bikemodels calibrate --measurement FILE.csv --fit NAME[,NAME...]
                          [--rider NAME|FILE] [--grip good|normal|bad|worst] [--frame FILE]
+                         [--tyre-front FILE.tir] [--tyre-rear FILE.tir] [--sensors FILE]
                          [--speed KMH] [--bounds NAME=LO:HI]... [--sigma SIGNAL=VALUE]...
                          [--starts N] [--format table|json] [--plot FILE]
 
 The measurement is a CSV with a header naming each column with its unit:
 ``time [s]``, ``pressure [bar]`` (optionally ``rear pressure [bar]``) and
 any of ``vehicle speed [km/h]``, ``front wheel speed [km/h]``, ``rear wheel
-speed [km/h]``, ``pitch rate [deg/s]``, ``fork travel [mm]`` (SI units and
-the pressure file's units too); time 0 is its first row, the start of
-braking. IMU specific force is not yet a model output: leave it out. The
-model (the rider on the test bike, as ``brake`` builds it) is driven by the
+speed [km/h]``, ``pitch rate [deg/s]``, ``fork travel [mm]``, and the
+instruments' ``imu fx [m/s^2]``, ``imu fz [m/s^2]``, ``imu pitch rate
+[deg/s]``, ``front pulse speed [km/h]``, ``rear pulse speed [km/h]`` (SI
+units and the pressure file's units too); time 0 is its first row, the
+start of braking. --sensors: the test bike's instruments (a TOML [sensors]
+table, as for ``brake``), whose readings the imu and pulse columns are
+fitted against. The model (the rider on the test bike, as ``brake`` builds
+it, with the --tyre-front/--tyre-rear MF-Tyre files) is driven by the
 measured pressure; weighted least squares fits the --fit parameters (names
-of the model's parameter vector, e.g. mu_pad, c_fork, k_fork, k_tyre)
+of the model's parameter vector, e.g. mu_pad, c_fork, k_fork, k_tyre, the
+passive rider's k_arm, c_seat, ..., a tyre key without suffix such as
+LMUX for both wheels, or posture geometry such as H_z, G_x)
 within --bounds (default the braking limits; SI units) and, unless --speed
 is given, the speed at the start of braking. --sigma: a signal's noise (SI
 units, signal names as vehicle_speed; default estimated from the data).
@@ -52,6 +59,13 @@ def add_parser(subparsers):
                         help="shipped rider (test_rider, male_p5 ... female_p95) or a TOML file")
     parser.add_argument("--grip", default="good", choices=list(GRIP_SURFACES), help=GRIP_HELP)
     parser.add_argument("--frame", metavar="FILE", help="frame TOML (like data/frame_61.toml)")
+    parser.add_argument("--tyre-front", metavar="FILE.tir",
+                        help="front tyre, MF-Tyre property file (default: the shipped 47-622)")
+    parser.add_argument("--tyre-rear", metavar="FILE.tir",
+                        help="rear tyre, MF-Tyre property file (default: the shipped 47-622)")
+    parser.add_argument("--sensors", metavar="FILE",
+                        help="instrument settings, TOML [sensors] table (default: "
+                             "bikemodels.braking.SensorSpec())")
     parser.add_argument("--speed", type=float, metavar="KMH",
                         help="speed at the start of braking [km/h] (default: fitted)")
     parser.add_argument("--bounds", action="append", default=[], metavar="NAME=LO:HI",
@@ -92,6 +106,7 @@ def run_cli(args) -> int:
     from .limits import MAX_SPEED
     from .measurement import read_measurement_csv
     from .parameters import assemble, load_frame
+    from .sensors import load_sensor_spec
 
     fit = [name.strip() for name in args.fit.split(",") if name.strip()]
     bounds = _pairs(args.bounds, "--bounds", _range)
@@ -106,12 +121,14 @@ def run_cli(args) -> int:
         except BikemodelsError as exc:
             raise ParameterError("--plot", str(exc)) from None
     measurement = read_measurement_csv(args.measurement)
+    sensors = load_sensor_spec(args.sensors) if args.sensors else None
     rider = _rider(args.rider)
     frame = load_frame(args.frame) if args.frame else None
-    params = assemble(rider, frame=frame, grip=args.grip, fit_frame_size=frame is None)
+    params = assemble(rider, frame=frame, grip=args.grip, fit_frame_size=frame is None,
+                      tyre_front=args.tyre_front, tyre_rear=args.tyre_rear)
     cal = calibrate(params, measurement, fit, bounds=bounds or None, sigma=sigma or None,
                     speed=None if args.speed is None else args.speed / 3.6,
-                    starts=args.starts)
+                    starts=args.starts, sensors=sensors)
     if args.format == "json":
         text = json.dumps(cal.to_dict()) + "\n"
     else:
