@@ -25,8 +25,14 @@ def _with(text, key, value):
 def tyre_files(tmp_path_factory):
     folder = tmp_path_factory.mktemp("brake_tyres")
     text = BICYCLE_TYRE_PATH.read_text()
+    mf61 = (TIR_DIR / "briann92_mf61_example.tir").read_text()
     files = {"copy": text, "sticky": _with(text, "PDX1", "1.30"),  # shipped: 1.187216
-             "garbage": "\x00\x01 not a tyre\n"}
+             "garbage": "\x00\x01 not a tyre\n",
+             "nopdx1": "\n".join(line for line in text.splitlines()
+                                 if line.split("=")[0].strip() != "PDX1") + "\n",
+             "pushing": _with(text, "PDX1", "-2"),
+             "lmuv": mf61.replace("[SCALING_COEFFICIENTS]\n",  # line 43: LMUV on 44
+                                  "[SCALING_COEFFICIENTS]\nLMUV = 0.3\n")}
     paths = {}
     for name, content in files.items():
         paths[name] = folder / f"{name}.tir"
@@ -84,12 +90,16 @@ def test_car_tyre_files_with_shifts_and_mf61_run(brake, name):
     ("garbage", "garbage", "garbage.tir:1: content before the first [SECTION] header"),
     ("nothere", "nothere", "nothere.tir: no such file"),
     ("garbage", None, "garbage.tir:1: content before the first [SECTION] header"),
+    (None, "nopdx1", "parameter 'PDX1': missing from"),
+    ("pushing", None, "peak friction PDX1 must be positive (in "),
+    ("lmuv", None, "lmuv.tir:44 (key 'LMUV'): friction that falls with slip speed"),
 ])
 def test_bad_tyre_files_exit_2_with_one_line(brake, tyre_files, tmp_path, front, rear, message):
     def path(name):
         return tyre_files.get(name, tmp_path / f"{name}.tir")
 
-    args = ["--tyre-front", path(front)] + (["--tyre-rear", path(rear)] if rear else [])
+    args = ((["--tyre-front", path(front)] if front else [])
+            + (["--tyre-rear", path(rear)] if rear else []))
     out, _ = brake(*args)
     assert out.returncode == 2 and out.stdout == ""
     assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr

@@ -332,7 +332,7 @@ def tyre_values(grip="good", tir=None) -> dict:
     props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
     mf = tyre.MagicFormula(props)
     c = mf.coefficients
-    if c["LMUV"] != 0.0:
+    if mf.version != "5.2" and c["LMUV"] != 0.0:  # (MF 5.2 has no LMUV term)
         raise _file_error(props, "LMUV", "friction that falls with slip speed (LMUV != 0) is "
                                          "not in the braking model's compiled tyre; set it to 0")
     out = {k: float(c[k]) for k in _FROM_FILE}
