@@ -58,7 +58,7 @@ GOOD = "time [s],pressure [bar],vehicle speed [km/h]\n0,0,18\n0.002,1,17.9\n0.00
     ("time [s],pressure [bar],vehicle speed [km/h]\n0,0,18\n0.2,1,NaN\n",
      "run.csv:3: not finite: 'NaN'"),
     ("time [s],pressure [bar],specific force [m/s]\n0,0,1\n1,1,1\n",
-     "IMU specific force is not yet an output"),
+     "give the IMU's specific force in frame axes as 'imu fx"),
 ])
 def test_bad_measurement_exits_2_with_one_line(run_bikemodels, tmp_path, text, message):
     path = tmp_path / "run.csv"
@@ -77,5 +77,19 @@ def test_bad_request_exits_2_with_one_line(run_bikemodels, tmp_path, args, messa
     path = tmp_path / "run.csv"
     path.write_text(GOOD)
     proc = run_bikemodels("calibrate", "--measurement", path, *args)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert len(proc.stderr.splitlines()) == 1 and message in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize("option, content, message", [
+    ("--sensors", "[sensors]\nteeth = -3\n", "teeth"),
+    ("--tyre-front", "\x00 not a tyre\n", "content before the first [SECTION] header"),
+])
+def test_bad_sensor_and_tyre_files_exit_2_with_one_line(run_bikemodels, measurement, tmp_path,
+                                                        option, content, message):
+    path = tmp_path / "bad.file"
+    path.write_text(content)
+    proc = run_bikemodels("calibrate", "--measurement", measurement, "--fit", "mu_pad",
+                          option, path)
     assert proc.returncode == 2 and proc.stdout == ""
     assert len(proc.stderr.splitlines()) == 1 and message in proc.stderr, proc.stderr
