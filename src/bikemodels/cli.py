@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .tyre import cli as tyre_cli
     from .whipple import cli_optimize, cli_sweep
     from .braking import cli as braking_cli
-    from .braking import cli_calibrate
+    from .braking import cli_calibrate, cli_study
     from .fmu import cli as fmu_cli
 
     parser = _Parser(prog="bikemodels", description=DESCRIPTION, epilog=EPILOG,
@@ -56,6 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     cli_sweep.add_parser(sub)
     braking_cli.add_parser(sub)
     cli_calibrate.add_parser(sub)
+    cli_study.add_parser(sub)
     fmu_cli.add_parser(sub)
     # help is plain text: reST literals (``x``) read as 'x'
     for action in sub._choices_actions:

@@ -7,7 +7,7 @@ import pytest
 
 from tests.paths import ROOT
 
-COMMANDS = ["stability", "optimize", "sweep", "tyre", "brake", "calibrate"]
+COMMANDS = ["stability", "optimize", "sweep", "tyre", "brake", "calibrate", "brake-study"]
 # what `--version` and `COMMAND --help` must not import: the models are for
 # running a command, not for listing its options
 HEAVY = {"scipy", "pandas", "matplotlib", "casadi", "dask", "distributed", "sympy"}

@@ -9,6 +9,7 @@ holds the parameters (frames, riders), the manoeuvre and its outputs.
     >>> eq = model.static_equilibrium()
     >>> res = braking.run(model, braking.Manoeuvre(20 / 3.6, braking.trapezoid(700e5, 100e5, 1.0)))
     >>> res.events["rear_liftoff"], res.signals.head()
+    >>> braking.study("all", "all", [20], "trapezoid:300..1500/13,100,1.0").frame  # one row per run
 """
 from .._lazy import lazy_names
 
@@ -19,6 +20,7 @@ __all__ = [
     "read_pressure_csv", "rider", "rider_names", "run", "solve_posture", "trapezoid",
     "RoadProfile", "bump", "read_road_csv", "road_input", "SensorSpec", "sensor_readings",
     "Calibration", "Measurement", "calibrate", "read_measurement_csv",
+    "StudyResult", "study",
 ]
 # (the calibration's module is .calibration: a submodule named calibrate would,
 # once imported, hide the function calibrate behind it)
@@ -39,4 +41,5 @@ __getattr__, __dir__ = lazy_names(__name__, {
     ".road": ["RoadProfile", "bump", "read_road_csv", "road_input"],
     ".sensors": ["SensorSpec", "sensor_readings"],
     ".signals": ["DESCRIPTIONS", "UNITS"],
+    ".study": ["StudyResult", "study"],
 })

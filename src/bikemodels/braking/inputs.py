@@ -8,6 +8,7 @@ brakes the rear wheel. Values between samples are interpolated linearly.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import numbers
 from dataclasses import dataclass
@@ -247,6 +248,70 @@ def series_from_columns(path, data, lines) -> PressureSeries:
     # roundoff (0.4 - 0.3 = 0.10000000000000003), which the manoeuvre's plan
     # absorbs (manoeuvre.TIME_SNAP)
     return PressureSeries(t - t[0], data["front"], data.get("rear"), path.name)
+
+
+#: Most single inputs one ``SPEC[;SPEC...]`` may expand to (a study's
+#: runs are bounded again by study.MAX_RUNS).
+MAX_EXPANDED = 1_000_000
+
+
+def expand_pressure_specs(text: str) -> list[str]:
+    """The single --pressure specs of a study's ``SPEC[;SPEC...]``.
+
+    Each SPEC is a CSV path or a trapezoid whose fields (RATE, LEVEL, HOLD,
+    RELEASE) may each be a range ``LO..HI/N``: N values from LO to HI, ends
+    included, so ``trapezoid:300..1500/13,100,1.0`` is the 13 trapezoids
+    ``trapezoid:300,100,1.0`` ... ``trapezoid:1500,100,1.0`` (ranges in
+    several fields give every combination, the first field varying
+    slowest). Each spec returned is one ``pressure_input`` reads (the
+    numbers written so that they read back exactly); ranges are checked
+    here, the trapezoids themselves by ``pressure_input``.
+    """
+    if not isinstance(text, str):
+        raise ParameterError("pressure", f"must be a string, got {text!r}")
+    specs = [part.strip() for part in text.split(";")]
+    if not any(specs):
+        raise ParameterError("pressure", "no pressure input given")
+    out = []
+    for spec in specs:
+        if not spec:
+            raise ParameterError("pressure", f"empty SPEC between ';' in {text!r}")
+        if not spec.startswith("trapezoid:"):
+            out.append(spec)
+            continue
+        fields = [f.strip() for f in spec[len("trapezoid:"):].split(",")]
+        values = [_range_values(f, spec) for f in fields]
+        count = math.prod(len(v) for v in values)
+        if len(out) + count > MAX_EXPANDED:
+            raise ParameterError("pressure", f"{text!r} gives more than {MAX_EXPANDED:,} inputs "
+                                 "(inputs.MAX_EXPANDED)")
+        for combination in itertools.product(*values):
+            out.append("trapezoid:" + ",".join(combination))
+    return out
+
+
+def _range_values(field: str, spec: str) -> list[str]:
+    """``LO..HI/N`` as N numbers written to read back exactly; any other field as given."""
+    if ".." not in field:
+        return [field]
+    ends, _, count = field.partition("/")
+    lo, _, hi = ends.partition("..")
+    try:
+        lo, hi, n = float(lo), float(hi), int(count)
+    except ValueError:
+        raise ParameterError("pressure", f"range {field!r} in {spec!r} must be LO..HI/N "
+                             "(numbers LO, HI and a whole number N)") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or n < 1 or n > MAX_EXPANDED \
+            or (n == 1 and lo != hi) or lo > hi:
+        raise ParameterError("pressure", f"range {field!r} in {spec!r}: need finite LO <= HI "
+                             f"and N from 2 to {MAX_EXPANDED:,} (or N = 1 with LO = HI)")
+    return [_exact(x) for x in np.linspace(lo, hi, n)]
+
+
+def _exact(x) -> str:
+    """The shortest text that reads back as the float ``x`` (300.0 -> '300')."""
+    text = repr(float(x))
+    return text[:-2] if text.endswith(".0") else text
 
 
 def pressure_input(spec: str) -> PressureSeries:

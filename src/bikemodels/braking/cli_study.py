@@ -1,0 +1,160 @@
+"""``bikemodels brake-study``: braking manoeuvres over riders x frames x grips x speeds x pressure inputs.
+
+    bikemodels brake-study [--riders all|NAME,...|sample:N[:SEED]] [--frames FILE,...]
+                           --grips all|NAME,... --speeds KMH,... --pressure SPEC[;SPEC...]
+                           [--road FILE|bump:HEIGHT,LENGTH,POSITION]
+                           [--workers N | --scheduler ADDRESS]
+                           [--format table|csv|json|parquet] [-o FILE] [--plot FILE]
+
+One row per run, each the run of ``bikemodels brake`` with the same inputs:
+the inputs, the outcome (nose-over, lift and land, rear lifted, front
+lock-up, stands, rolling: see bikemodels.braking.study), the event times
+[s from the start of braking], stopping distance [m], final speed [m/s],
+peak deceleration [m/s^2], peak pitch rate [rad/s], peak rear lift height
+[m] and the run's wall time [s].
+
+--riders: the shipped riders (all, the default: test_rider and the ANSUR II
+5th/50th/95th percentile men and women), names or rider TOML files, or
+sample:N[:SEED], N riders drawn from ANSUR II (bikemodels.braking.rider_sample).
+--frames: frame TOML files, each an axis value (default: the test bike
+scaled to each rider's frame size). --pressure: as for ``bikemodels brake``,
+several separated by ';', and any trapezoid field a range LO..HI/N (N
+values, ends included): trapezoid:300..1500/13,100,1.0 is 13 rise rates.
+
+Runs in this process by default, on a local Dask cluster of N
+single-threaded workers with --workers N, or on a running scheduler;
+progress on stderr. A run that fails is a row with its error and the
+command exits 1, every other row kept. --format parquet needs -o FILE and
+pyarrow (pip install 'bikemodels[parquet]'). -o FILE: the table into FILE
+(written whole or not at all) instead of stdout.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+# Light modules only: the study (pandas, the model) is imported by run_cli.
+from ..cli_output import write_result
+from ..errors import BikemodelsError
+
+FORMATS = ("table", "csv", "json", "parquet")
+# the columns of --format table (every column is in csv, json and parquet)
+TABLE_COLUMNS = ["rider", "frame_size", "grip", "speed_kmh", "pressure", "outcome",
+                 "front_lockup_time", "rear_liftoff_time", "rear_landing_time", "nose_over_time",
+                 "stopping_distance", "peak_deceleration", "peak_pitch_rate",
+                 "peak_rear_lift_height", "wall_time"]
+
+
+def add_parser(subparsers):
+    parser = subparsers.add_parser("brake-study", help=__doc__.splitlines()[0],
+                                   description=__doc__,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--riders", default="all", metavar="all|NAME,...|sample:N[:SEED]",
+                        help="riders (default all shipped riders)")
+    parser.add_argument("--frames", metavar="FILE,...",
+                        help="frame TOML files (default: the test bike scaled to each rider)")
+    parser.add_argument("--grips", required=True, metavar="all|NAME,...",
+                        help="road grips: good, normal, bad, worst, or all")
+    parser.add_argument("--speeds", required=True, metavar="KMH,...",
+                        help="speeds at the start of braking [km/h]")
+    parser.add_argument("--pressure", required=True, metavar="SPEC[;SPEC...]",
+                        help="front brake pressure inputs: FILE or "
+                             "trapezoid:RATE,LEVEL,HOLD[,RELEASE], a field may be LO..HI/N")
+    parser.add_argument("--road", metavar="FILE|bump:HEIGHT,LENGTH,POSITION",
+                        help="road height profile of every run [m] (default: flat)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N", help="local Dask cluster of N workers")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler")
+    parser.add_argument("--format", choices=FORMATS, default="table")
+    parser.add_argument("-o", "--output", metavar="FILE", help="write the table to FILE")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    parser.set_defaults(func=run_cli)
+    return parser
+
+
+def run_cli(args) -> int:
+    from .study import study
+
+    _check_output(args)  # before any computing
+    progress = None if args.quiet else _progress_printer(sys.stderr)
+    res = study(args.riders, args.grips, args.speeds, args.pressure, frames=args.frames,
+                road=args.road, workers=args.workers, scheduler=args.scheduler,
+                progress=progress)
+    if args.output is not None:
+        _write_file(res.frame, args.format, Path(args.output))
+    else:
+        write_result(_text(res.frame, args.format))
+    failed = res.failed
+    if len(failed):
+        sys.stderr.write(f"bikemodels brake-study: {len(failed)} of {len(res.frame)} runs "
+                         f"failed (their error column): {failed['error'].iloc[0]}\n")
+        return 1
+    return 0
+
+
+def _check_output(args):
+    if args.format == "parquet":
+        if args.output is None:
+            raise BikemodelsError("--format parquet: give -o FILE (parquet is binary)")
+        try:
+            import pyarrow  # noqa: F401
+        except ImportError:
+            raise BikemodelsError("--format parquet needs pyarrow: "
+                                  "pip install 'bikemodels[parquet]'") from None
+    if args.output is not None:
+        path = Path(args.output)
+        if str(args.output).strip() == "" or path.is_dir():
+            raise BikemodelsError(f"-o {args.output!r}: not a file name")
+        folder = path.parent if str(path.parent) else Path(".")
+        if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+            raise BikemodelsError(f"-o {args.output}: directory {str(folder)!r} is missing "
+                                  f"or not writable")
+
+
+def _text(frame, fmt) -> str:
+    if fmt == "csv":
+        return frame.to_csv(index=False, float_format="%.9g")
+    if fmt == "json":
+        # every digit of the floats (to_json keeps 15), NaN as null
+        rows = frame.astype(object).where(frame.notna(), None).to_dict(orient="records")
+        return json.dumps({"rows": rows}) + "\n"
+    shown = frame[TABLE_COLUMNS + (["error"] if (frame["error"] != "").any() else [])]
+    return shown.to_string(index=False, float_format=lambda x: f"{x:.4g}", na_rep="-") + "\n"
+
+
+def _write_file(frame, fmt, path):
+    """The table into ``path`` through a sibling temporary file: whole or not at all."""
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
+    try:
+        if fmt == "parquet":
+            os.close(fd)
+            frame.to_parquet(tmp, index=False)
+        else:
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as stream:
+                stream.write(_text(frame, fmt))
+        mask = os.umask(0o022)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp makes 0600; a new file gets 0666 & ~umask
+        os.replace(tmp, path)
+    except BaseException as exc:
+        os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise BikemodelsError(f"-o {path}: cannot write: {exc.strerror or exc}") from None
+        raise
+
+
+def _progress_printer(stream):
+    start = time.perf_counter()
+
+    def report(done, total):
+        tty = getattr(stream, "isatty", lambda: False)()
+        line = f"brake-study: {done}/{total} chunks, {time.perf_counter() - start:.1f} s"
+        stream.write(("\r" + line + ("\n" if done == total else "")) if tty else line + "\n")
+        stream.flush()
+    return report
