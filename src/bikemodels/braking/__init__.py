@@ -41,5 +41,5 @@ __getattr__, __dir__ = lazy_names(__name__, {
     ".road": ["RoadProfile", "bump", "read_road_csv", "road_input"],
     ".sensors": ["SensorSpec", "sensor_readings"],
     ".signals": ["DESCRIPTIONS", "UNITS"],
-    ".study": ["StudyResult", "study"],
+    ".studies": ["StudyResult", "study"],
 })

@@ -8,7 +8,7 @@
 
 One row per run, each the run of ``bikemodels brake`` with the same inputs:
 the inputs, the outcome (nose-over, lift and land, rear lifted, front
-lock-up, stands, rolling: see bikemodels.braking.study), the event times
+lock-up, stands, rolling: see bikemodels.braking.studies), the event times
 [s from the start of braking], stopping distance [m], final speed [m/s],
 peak deceleration [m/s^2], peak pitch rate [rad/s], peak rear lift height
 [m] and the run's wall time [s].
@@ -78,7 +78,7 @@ def add_parser(subparsers):
 
 
 def run_cli(args) -> int:
-    from .study import study
+    from .studies import study
 
     _check_output(args)  # before any computing
     progress = None if args.quiet else _progress_printer(sys.stderr)
