@@ -98,3 +98,38 @@ def test_table_and_parquet(tmp_path, run_bikemodels):
     import pandas as pd
     assert done.returncode == 0
     assert list(pd.read_parquet(target)["rider"]) == ["female_p50"]
+
+
+GOOD = {"--riders": "female_p50", "--grips": "good", "--speeds": "15",
+        "--pressure": "trapezoid:300,60,0.5"}
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"--riders": "nobody"}, "unknown rider 'nobody'"),
+    ({"--riders": "sample:-3"}, "sample size must be an integer"),
+    ({"--riders": "sample:3:x"}, "whole numbers"),
+    ({"--grips": "icy,good"}, "unknown grip 'icy'"),
+    ({"--frames": "no_such_frame.toml"}, "no_such_frame.toml: no such file"),
+    ({"--speeds": ""}, "empty entry"),
+    ({"--speeds": "15,"}, "empty entry"),
+    ({"--speeds": "0"}, "speeds"),
+    ({"--pressure": ""}, "no pressure input"),
+    ({"--pressure": "trapezoid:300..1500,100,1.0"}, "LO..HI/N"),
+    ({"--pressure": "trapezoid:300..1500/x,100,1.0"}, "LO..HI/N"),
+    ({"--pressure": "trapezoid:300..1500/13,100"}, "RATE,LEVEL,HOLD"),
+    ({"--riders": "sample:300000", "--grips": "all"}, "1,200,000 runs"),
+    ({"--scheduler": "127.0.0.1:abc"}, "cannot connect"),
+    ({"--workers": "0"}, "--workers must be an integer from 1"),
+    ({"--format": "parquet", "-o": None}, "-o FILE"),
+    ({"-o": "no_such_dir/out.csv"}, "no_such_dir"),
+])
+def test_bad_input_is_one_line_exit_2_and_nothing_written(change, message, tmp_path,
+                                                          run_bikemodels, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    options = {**GOOD, "-o": "out.csv", **change}
+    argv = [x for item in options.items() if item[1] is not None for x in item]
+    done = run_bikemodels("brake-study", *argv, "--quiet")
+    assert done.returncode == 2, done.stderr
+    assert done.stdout == "" and done.stderr.count("\n") == 1
+    assert message in done.stderr
+    assert list(tmp_path.iterdir()) == []  # no output, no temporary file

@@ -78,11 +78,7 @@ def distribution(sex: str):
 
 def sample_riders(n: int, seed: int = 0) -> list[Rider]:
     """``n`` riders drawn as the module docstring says; the same for the same seed."""
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_SAMPLE:
-        raise ParameterError("riders", f"sample size must be an integer from 1 to "
-                                       f"{MAX_SAMPLE:,}, got {n!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ParameterError("riders", f"sample seed must be a non-negative integer, got {seed!r}")
+    _check_sample(n, seed)
     rng = np.random.default_rng(seed)
     sexes = np.where(rng.random(n) < 0.5, "male", "female")
     out = [None] * n
@@ -99,6 +95,14 @@ def sample_riders(n: int, seed: int = 0) -> list[Rider]:
     return out
 
 
+def _check_sample(n, seed):
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_SAMPLE:
+        raise ParameterError("riders", f"sample size must be an integer from 1 to "
+                                       f"{MAX_SAMPLE:,}, got {n!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ParameterError("riders", f"sample seed must be a non-negative integer, got {seed!r}")
+
+
 def _draw_within_limits(rng, mean, cov, n):
     bounds = np.array([limits.limits_of("rider", "stature"),
                        [math.log(x) for x in limits.limits_of("rider", "mass")],
@@ -111,8 +115,9 @@ def _draw_within_limits(rng, mean, cov, n):
     return kept
 
 
-def parse_sample(spec: str) -> list[Rider]:
-    """``sample:N[:SEED]`` (the CLI's --riders) as its riders."""
+def parse_sample(spec: str) -> tuple[int, int]:
+    """(N, SEED) of ``sample:N[:SEED]`` (the CLI's --riders; SEED default 0),
+    checked as sample_riders checks them."""
     parts = spec.split(":")
     if len(parts) not in (2, 3) or parts[0] != "sample":
         raise ParameterError("riders", f"expected sample:N[:SEED], got {spec!r}")
@@ -122,4 +127,5 @@ def parse_sample(spec: str) -> list[Rider]:
     except ValueError:
         raise ParameterError("riders", f"sample:N[:SEED] takes whole numbers, got {spec!r}") \
             from None
-    return sample_riders(n, seed)
+    _check_sample(n, seed)
+    return n, seed

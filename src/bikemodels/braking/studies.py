@@ -138,14 +138,14 @@ def resolve_riders(spec) -> list[Rider]:
     """``"all"`` (the shipped riders), ``"sample:N[:SEED]"`` (drawn from
     ANSUR II, rider_sample.py), or names / TOML files / Riders (a list or a
     comma-separated string)."""
+    sample = _sample_spec(spec)
+    if sample is not None:
+        from .rider_sample import sample_riders
+        return sample_riders(*sample)
     if isinstance(spec, str) and spec.strip() == "all":
         return [rider(name) for name in rider_names()]
-    if isinstance(spec, str) and spec.strip().startswith("sample:"):
-        from .rider_sample import parse_sample
-        return parse_sample(spec.strip())
-    items = _items(spec, "riders")
     out = []
-    for item in items:
+    for item in _items(spec, "riders"):
         if isinstance(item, Rider):
             out.append(item)
         elif isinstance(item, str) and item.endswith(".toml"):
@@ -153,6 +153,14 @@ def resolve_riders(spec) -> list[Rider]:
         else:
             out.append(rider(item))
     return out
+
+
+def _sample_spec(spec):
+    """(N, SEED) of a ``sample:N[:SEED]`` spec, None for any other."""
+    if not (isinstance(spec, str) and spec.strip().startswith("sample:")):
+        return None
+    from .rider_sample import parse_sample
+    return parse_sample(spec.strip())
 
 
 def resolve_grips(spec) -> list[str]:
@@ -183,19 +191,23 @@ def resolve_speeds(speeds) -> list[float]:
     return values
 
 
-def resolve_pressures(spec) -> list[tuple[str, PressureSeries]]:
-    """(label, series) of each single input: ``SPEC[;SPEC...]`` with trapezoid
-    ranges (inputs.expand_pressure_specs), a list of such, or PressureSeries."""
+def pressure_specs(spec) -> list:
+    """The single inputs of ``SPEC[;SPEC...]`` (trapezoid ranges expanded by
+    inputs.expand_pressure_specs), of a list of such, or PressureSeries;
+    not read yet."""
     items = [spec] if isinstance(spec, (str, PressureSeries)) else list(spec)
     out = []
     for item in items:
-        if isinstance(item, PressureSeries):
-            out.append((item.name, item))
-            continue
-        out.extend((s, pressure_input(s)) for s in expand_pressure_specs(item))
+        out.extend([item] if isinstance(item, PressureSeries) else expand_pressure_specs(item))
     if not out:
         raise ParameterError("pressure", "no pressure input given")
     return out
+
+
+def read_pressures(specs) -> list[tuple[str, PressureSeries]]:
+    """(label, series) of each of pressure_specs' inputs."""
+    return [(s.name, s) if isinstance(s, PressureSeries) else (s, pressure_input(s))
+            for s in specs]
 
 
 def resolve_frames(spec) -> list[tuple[str, Frame | None]]:
@@ -249,16 +261,21 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
             raise ParameterError(name, f"must be an integer from {lo} to {hi}, got {value!r}")
     grip_list = resolve_grips(grips)
     speed_list = resolve_speeds(speeds)
-    rider_list = resolve_riders(riders)
     frame_list = resolve_frames(frames)
-    pressure_list = resolve_pressures(pressures)
-    total = len(rider_list) * len(frame_list) * len(grip_list) * len(speed_list) \
-        * len(pressure_list)
+    # counted before the riders are drawn and the inputs read: a study too
+    # large is refused at once
+    sample = _sample_spec(riders)
+    rider_list = resolve_riders(riders) if sample is None else None
+    specs = pressure_specs(pressures)
+    n_riders = sample[0] if sample is not None else len(rider_list)
+    total = n_riders * len(frame_list) * len(grip_list) * len(speed_list) * len(specs)
     if total > MAX_RUNS:
-        raise BikemodelsError(f"the study has {total:,} runs ({len(rider_list)} riders x "
+        raise BikemodelsError(f"the study has {total:,} runs ({n_riders} riders x "
                               f"{len(frame_list)} frames x {len(grip_list)} grips x "
-                              f"{len(speed_list)} speeds x {len(pressure_list)} pressure "
-                              f"inputs); at most {MAX_RUNS:,} (study.MAX_RUNS)")
+                              f"{len(speed_list)} speeds x {len(specs)} pressure "
+                              f"inputs); at most {MAX_RUNS:,} (studies.MAX_RUNS)")
+    rider_list = resolve_riders(riders) if rider_list is None else rider_list
+    pressure_list = read_pressures(specs)
     if road is None:
         road_label, road_profile = "", None
     else:
