@@ -100,6 +100,18 @@ def test_table_and_parquet(tmp_path, run_bikemodels):
     assert list(pd.read_parquet(target)["rider"]) == ["female_p50"]
 
 
+def test_plots_the_envelope_of_named_riders_and_the_fraction_of_sampled_ones(tmp_path,
+                                                                               run_bikemodels):
+    for riders, n, name in (("female_p50", 1, "envelope.png"), ("sample:2:3", 2, "fraction.png")):
+        target = tmp_path / name
+        done = run_bikemodels("brake-study", "--riders", riders, "--grips", "good,worst",
+                              "--speeds", "15", "--pressure", "trapezoid:300..900/2,60,0.5",
+                              "--format", "csv", "--plot", target, "--quiet")
+        assert done.returncode == 0, done.stderr
+        assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert len(done.stdout.splitlines()) == 1 + 4 * n  # header, 2 grips x 2 rates each
+
+
 GOOD = {"--riders": "female_p50", "--grips": "good", "--speeds": "15",
         "--pressure": "trapezoid:300,60,0.5"}
 
@@ -122,6 +134,8 @@ GOOD = {"--riders": "female_p50", "--grips": "good", "--speeds": "15",
     ({"--workers": "0"}, "--workers must be an integer from 1"),
     ({"--format": "parquet", "-o": None}, "-o FILE"),
     ({"-o": "no_such_dir/out.csv"}, "no_such_dir"),
+    ({"--plot": "fig.png"}, "two rise rates"),
+    ({"--plot": "fig.txt", "--pressure": "trapezoid:300..600/2,60,0.5"}, "figure format"),
 ])
 def test_bad_input_is_one_line_exit_2_and_nothing_written(change, message, tmp_path,
                                                           run_bikemodels, monkeypatch):

@@ -26,7 +26,11 @@ single-threaded workers with --workers N, or on a running scheduler;
 progress on stderr. A run that fails is a row with its error and the
 command exits 1, every other row kept. --format parquet needs -o FILE and
 pyarrow (pip install 'bikemodels[parquet]'). -o FILE: the table into FILE
-(written whole or not at all) instead of stdout.
+(written whole or not at all) instead of stdout. --plot FILE: for named
+riders the braking envelope, one panel per rider and speed: pressure rise
+rate x grip (x speed for one grip), dots coloured by outcome, contours of
+the stopping distance; for sampled riders the fraction that noses over
+against the rise rate, per grip (both need two rise rates or more).
 """
 from __future__ import annotations
 
@@ -72,23 +76,40 @@ def add_parser(subparsers):
     where.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler")
     parser.add_argument("--format", choices=FORMATS, default="table")
     parser.add_argument("-o", "--output", metavar="FILE", help="write the table to FILE")
+    parser.add_argument("--plot", metavar="FILE",
+                        help="braking envelope per rider, or the nose-over fraction of "
+                             "sampled riders (.png, .pdf, .svg)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     parser.set_defaults(func=run_cli)
     return parser
 
 
 def run_cli(args) -> int:
-    from .studies import study
+    from .studies import pressure_specs, study
 
     _check_output(args)  # before any computing
+    if args.plot is not None:
+        from .study_plot import check_plot_inputs
+        check_plot_inputs(args.plot, pressure_specs(args.pressure))
     progress = None if args.quiet else _progress_printer(sys.stderr)
     res = study(args.riders, args.grips, args.speeds, args.pressure, frames=args.frames,
                 road=args.road, workers=args.workers, scheduler=args.scheduler,
                 progress=progress)
+    made = []
+    if args.plot is not None:  # the figure first, whole or not at all
+        from .study_plot import plot_study
+        plot_study(res, args.plot)
+        made.append(args.plot)
     if args.output is not None:
-        _write_file(res.frame, args.format, Path(args.output))
+        try:
+            _write_file(res.frame, args.format, Path(args.output))
+        except BaseException:
+            _remove(made)  # a failed command leaves no file behind
+            raise
     else:
-        write_result(_text(res.frame, args.format))
+        write_result(_text(res.frame, args.format), made)
+    if made:
+        sys.stderr.write(f"plot written to {args.plot}\n")
     failed = res.failed
     if len(failed):
         sys.stderr.write(f"bikemodels brake-study: {len(failed)} of {len(res.frame)} runs "
@@ -147,6 +168,14 @@ def _write_file(frame, fmt, path):
         if isinstance(exc, OSError):
             raise BikemodelsError(f"-o {path}: cannot write: {exc.strerror or exc}") from None
         raise
+
+
+def _remove(paths):
+    for path in paths:
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
 
 
 def _progress_printer(stream):

@@ -81,6 +81,7 @@ class StudyResult:
     seconds: float
     where: str
     runs: list = field(default_factory=list, repr=False)  # the StudyRun of each row
+    sampled: bool = False  # riders drawn by sample:N (rider_sample.py)
 
     @property
     def failed(self) -> pd.DataFrame:
@@ -293,7 +294,8 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
     for k, c in enumerate(chunks):
         part = outcome.results[k]
         rows.extend(part if part is not None else [failed_row(failures[k])] * len(c))
-    return StudyResult(_table(runs, rows), time.perf_counter() - t0, outcome.where, runs)
+    return StudyResult(_table(runs, rows), time.perf_counter() - t0, outcome.where, runs,
+                       sampled=sample is not None)
 
 
 def _table(runs, rows) -> pd.DataFrame:
