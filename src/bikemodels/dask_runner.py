@@ -90,6 +90,7 @@ def _in_process(task, arguments, progress):
 
 def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_timeout):
     try:
+        import dask
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError as exc:
         raise BikemodelsError("--workers/--scheduler need Dask: "
@@ -105,8 +106,12 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
                 raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
             where = f"scheduler {scheduler}"
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=50)
+            # no statistical profiler in the workers: it serves the dashboard
+            # (off here) and cost ~10 % of a braking run's CPU (bench_study)
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
+                                       processes=True, dashboard_address=None,
+                                       silence_logs=50)
             client = Client(cluster)
             where = f"local cluster of {workers} workers"
         with client:
