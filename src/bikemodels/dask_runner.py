@@ -13,9 +13,9 @@ nothing finished). A task whose worker dies is rescheduled by Dask (its
 ``retries`` times, and one that still fails is a :class:`TaskFailure` while
 every other result is kept.
 
-Each task's arguments travel with the task, never ``scatter``ed: scattered
-data lives on one worker only, and a worker that died took it along, failing
-every task that needed it.
+Each task's arguments travel with the task, never scattered
+(``client.scatter``): scattered data lives on one worker only, and a worker
+that died took it along, failing every task that needed it.
 """
 from __future__ import annotations
 
