@@ -427,6 +427,22 @@ def expand_pressure_specs(text: str) -> list[str]:
     slowest). Each spec returned is one ``pressure_input`` reads (the
     numbers written so that they read back exactly); ranges are checked
     here, the trapezoids themselves by ``pressure_input``.
+
+    Parameters
+    ----------
+    text : str
+        ``SPEC[;SPEC...]``; rates in bar/s, levels in bar, times in s, as for
+        ``--pressure``.
+
+    Returns
+    -------
+    list of str
+        One plain spec per pressure input, in order.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``pressure``: an empty spec, a malformed range.
     """
     if not isinstance(text, str):
         raise ParameterError("pressure", f"must be a string, got {text!r}")

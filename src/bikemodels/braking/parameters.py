@@ -392,7 +392,23 @@ class BrakingParameters:
         for the changed geometry (saddle G, grip H, pedal, hip offset, segment
         lengths, the fixed hand, foot and pelvis angles) and the springs
         relaxed in it: the rest angles and lengths follow, as in
-        :func:`assemble`. An unreachable grip or pedal: ParameterError."""
+        :func:`assemble`.
+
+        Parameters
+        ----------
+        **changes : float
+            New values by parameter name (SI units: m, rad).
+
+        Returns
+        -------
+        BrakingParameters
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming a derived key (``rest_*``, ``L0_arm``, ``L0_leg``), an unknown
+            key or one out of its limits, or an unreachable grip or pedal.
+        """
         derived = sorted(k for k in changes if k.startswith("rest_") or k in ("L0_arm", "L0_leg"))
         if derived:
             raise ParameterError(derived[0], "follows from the rider's posture (the springs' "
@@ -403,16 +419,45 @@ class BrakingParameters:
                                  self.grip, posture, list(self.notes))
 
     def tyre(self, wheel) -> dict:
-        """One wheel's Magic Formula slots by TIR key ({'PDX1': ...}),
-        ``wheel`` 'front' or 'rear'."""
+        """One wheel's Magic Formula slots by TIR key.
+
+        Parameters
+        ----------
+        wheel : {'front', 'rear'}
+
+        Returns
+        -------
+        dict
+            ``{'PDX1': ..., ...}``, every key of :data:`TYRE_KEYS`.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``wheel`` when it is neither.
+        """
         tags = {"front": "F", "rear": "R"}
         if wheel not in tags:
             raise ParameterError("wheel", f"must be 'front' or 'rear', got {wheel!r}")
         return {k: self.values[f"{k}_{tags[wheel]}"] for k in TYRE_KEYS}
 
     def value(self, name) -> float:
-        """The value of slot ``name``; a tyre key without its wheel's suffix
-        (``LMUX`` for ``LMUX_F`` and ``LMUX_R``) when both wheels share it."""
+        """The value of slot ``name`` (SI units).
+
+        Parameters
+        ----------
+        name : str
+            A slot, or a tyre key without its wheel's suffix (``LMUX`` for
+            ``LMUX_F`` and ``LMUX_R``) when both wheels share its value.
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``name``: unknown, or a tyre key the wheels differ in.
+        """
         if name in self.values:
             return self.values[name]
         if name in TYRE_KEYS:
