@@ -54,13 +54,15 @@ def add_parser(subparsers):
         help="parameter file: .toml, .yaml/.yml, or a BicycleParameters <Bike>Benchmark.txt "
              "(default: the Meijaard 2007 benchmark bicycle)")
     parser.add_argument(
-        "--rear-crown", type=float, metavar="M",
-        help="rear tyre crown radius [m], 0 = knife edge; overrides the file's rcR "
-             "(default: the file's rcR, else 0)")
+        "--rear-crown", type=crown_list, metavar="M[,M...]",
+        help="rear tyre crown radius [m], 0 = knife edge; overrides the file's rcR; "
+             "several (0,0.1,0.3): one table section per crown radius and their real "
+             "parts overlaid in the figure (default: the file's rcR, else 0)")
     parser.add_argument(
-        "--front-crown", type=float, metavar="M",
-        help="front tyre crown radius [m], 0 = knife edge; overrides the file's rcF "
-             "(default: the file's rcF, else 0)")
+        "--front-crown", type=crown_list, metavar="M[,M...]",
+        help="front tyre crown radius [m], 0 = knife edge; overrides the file's rcF; "
+             "several as for --rear-crown (every pair with the rear ones) (default: the "
+             "file's rcF, else 0)")
     parser.add_argument(
         "--speeds", default="0:10:0.5", metavar="START:STOP:STEP",
         help="forward speeds [m/s] START, START+STEP, ... up to STOP at which the "
@@ -114,7 +116,42 @@ def parse_speeds(text: str):
     return speeds, stop
 
 
-def _parameters(args):
+def crown_list(text: str):
+    """'M[,M...]' -> [float, ...]: crown radii [m] (range checked with the parameters)."""
+    values = []
+    for item in text.split(","):
+        try:
+            values.append(float(item))
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"crown radii must be numbers M[,M...] [m], got {text!r}") from None
+    if len(values) > MAX_CROWNS:
+        raise argparse.ArgumentTypeError(f"at most {MAX_CROWNS} crown radii, got {len(values)}")
+    return values
+
+
+#: Most crown radii per option: each one a table section and a set of curves.
+MAX_CROWNS = 20
+
+
+def crown_pairs(params, rear, front):
+    """[(rcR, rcF), ...]: every pair of the --rear-crown and --front-crown lists
+    (None: the parameters' own value)."""
+    rears = rear if rear is not None else [params.rcR]
+    fronts = front if front is not None else [params.rcF]
+    return [(r, f) for r in rears for f in fronts]
+
+
+def with_crown(params, option, name, value, strict=False):
+    """``params`` with ``name`` = ``value``; a bad value told as the option's."""
+    try:
+        return params.replace(**{name: value}, strict_inertia=strict)
+    except ParameterError as exc:
+        raise ParameterError(name, f"{option} {value:g}: "
+                             + str(exc).split(": ", 1)[1]) from None
+
+
+def _base_parameters(args):
     from .parameters import WhippleParameters
     from .readers import load_parameters
 
@@ -125,15 +162,20 @@ def _parameters(args):
         raise BikemodelsError("--params: the file name is empty")
     else:
         params = load_parameters(args.params, strict_inertia=strict)
-    for option, name, value in (("--rear-crown", "rcR", args.rear_crown),
-                                ("--front-crown", "rcF", args.front_crown)):
-        if value is not None:
-            try:
-                params = params.replace(**{name: value}, strict_inertia=strict)
-            except ParameterError as exc:
-                raise ParameterError(name, f"{option} {value:g}: "
-                                     + str(exc).split(": ", 1)[1]) from None
     return params
+
+
+def crowned_sets(args, params, strict=False):
+    """[(params with one crown pair), ...] for the --rear-crown x --front-crown lists."""
+    sets = []
+    for rear, front in crown_pairs(params, args.rear_crown, args.front_crown):
+        one = params
+        for option, name, value, given in (("--rear-crown", "rcR", rear, args.rear_crown),
+                                           ("--front-crown", "rcF", front, args.front_crown)):
+            if given is not None:
+                one = with_crown(one, option, name, value, strict)
+        sets.append(one)
+    return sets
 
 
 def _analyse(mats, speeds, scan_range, source):
@@ -225,33 +267,72 @@ def _listing_note(speeds, stop):
     return note
 
 
-def run(args) -> int:
-    from . import stability
-    from .model import Whipple
-    from .plotting import check_plot_path, plot_eigenvalues
-
-    listing_speeds, stop = parse_speeds(args.speeds)
-    if args.plot is not None:
-        check_plot_path(args.plot)  # before any computing
-    params = _parameters(args)
-    source = args.params or "Meijaard 2007 benchmark"
-    mats = Whipple(params).linear_matrices()
-    scan = (float(listing_speeds[0]), float(stop))
-    result = _analyse(mats, listing_speeds, scan, source)
-    if args.format == "json":
+def _one_crown(params, mats, result, source, listing_speeds, stop, fmt):
+    """The text of one crown pair, in --format ``fmt``."""
+    if fmt == "json":
         out = result.to_dict()
         out["matrices"] = {k: v for k, v in mats.to_dict().items() if k != "g"}
         out["g"] = mats.g
         out["parameters"] = params.to_dict()
-        text = json.dumps(out, indent=1, allow_nan=False) + "\n"  # RFC 8259: no NaN
-    elif args.format == "csv":
-        text = result.to_dataframe().to_csv(index=False)
-    else:
-        text = _table(params, result, source, _listing_note(listing_speeds, stop)) + "\n"
+        return out
+    if fmt == "csv":
+        return result.to_dataframe()
+    return _table(params, result, source, _listing_note(listing_speeds, stop)) + "\n"
+
+
+def _several_crowns(sections, sets, fmt):
+    """One output of several crown pairs: table sections one after the other,
+    CSV rows with the crown radii in front, JSON {"crowns": [...]}."""
+    if fmt == "json":
+        return json.dumps({"crowns": sections}, indent=1, allow_nan=False) + "\n"
+    if fmt == "csv":
+        import pandas as pd
+
+        frames = []
+        for params, frame in zip(sets, sections):
+            frame.insert(0, "front_crown", params.rcF)
+            frame.insert(0, "rear_crown", params.rcR)
+            frames.append(frame)
+        return pd.concat(frames, ignore_index=True).to_csv(index=False)
+    return "\n".join(sections)
+
+
+def run(args) -> int:
+    from . import stability
+    from .model import Whipple
+    from .plotting import check_plot_path, plot_eigenvalues, plot_real_parts
+
+    listing_speeds, stop = parse_speeds(args.speeds)
     if args.plot is not None:
-        fine = _analyse(mats, stability._steps(*scan), scan, source)
-        title = f"rear crown {params.rcR:g} m, front crown {params.rcF:g} m"
-        written = plot_eigenvalues(fine, args.plot, title=title)
+        check_plot_path(args.plot)  # before any computing
+    base = _base_parameters(args)
+    sets = crowned_sets(args, base, args.strict_inertia)
+    source = args.params or "Meijaard 2007 benchmark"
+    scan = (float(listing_speeds[0]), float(stop))
+    sections, fine = [], []
+    for params in sets:
+        mats = Whipple(params).linear_matrices()
+        result = _analyse(mats, listing_speeds, scan, source)
+        sections.append(_one_crown(params, mats, result, source, listing_speeds, stop,
+                                   args.format))
+        if args.plot is not None:
+            fine.append(_analyse(mats, stability._steps(*scan), scan, source))
+    if len(sets) == 1:
+        params, text = sets[0], sections[0]
+        if args.format == "json":
+            text = json.dumps(text, indent=1, allow_nan=False) + "\n"  # RFC 8259: no NaN
+        elif args.format == "csv":
+            text = text.to_csv(index=False)
+    else:
+        text = _several_crowns(sections, sets, args.format)
+    if args.plot is not None:
+        if len(sets) == 1:
+            title = f"rear crown {params.rcR:g} m, front crown {params.rcF:g} m"
+            written = plot_eigenvalues(fine[0], args.plot, title=title)
+        else:
+            labels = [f"rear {p.rcR:g} m, front {p.rcF:g} m" for p in sets]
+            written = plot_real_parts(fine, labels, args.plot, title=f"{source}: real parts "
+                                      "of the eigenvalues by crown radii")
         sys.stderr.write(f"plot written to {written}\n")
     sys.stdout.write(text)
     return 0

@@ -76,3 +76,56 @@ def _draw(ax, result, v):
             ax.axvline(speed, color="0.4", linestyle=":", linewidth=1.0)
             ax.annotate(name, (speed, 1.0), xycoords=("data", "axes fraction"),
                         xytext=(2, -12), textcoords="offset points", color="0.3")
+
+
+#: Line style per mode in the overlaid figure (colour is the crown radius).
+MODE_STYLES = {"weave": "-", "capsize": "--", "caster": ":", "other": "-."}
+
+
+def plot_real_parts(results, labels, path, title=None):
+    """Real parts of the eigenvalues of several ``StabilityResult`` (one per
+    crown pair, ``labels``) overlaid against speed, as the crowned-wheel
+    paper's figure 1: one colour per result, one line style per mode (weave
+    solid, capsize dashed, caster dotted), each weave speed (circle) and
+    capsize speed (square) marked on the zero line. The vertical range
+    covers the weave and capsize real parts (the fast caster root may run
+    below it). Written whole or not at all; returns ``path`` as a Path."""
+    path = check_plot_path(path)
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.5, 5.0), constrained_layout=True)
+    ax = fig.subplots()
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    colours = [f"C{k % 10}" for k in range(len(results))]
+    low, high = [], []
+    for result, label, colour in zip(results, labels, colours):
+        v = np.asarray(result.speeds, dtype=float)
+        for mode, style in MODE_STYLES.items():
+            if not (np.asarray(result.modes) == mode).any():
+                continue
+            vals = result.mode_values(mode).real
+            if mode in ("weave", "capsize"):
+                low.append(np.nanmin(vals))
+                high.append(np.nanmax(vals))
+            for j in range(vals.shape[1]):
+                ax.plot(v, vals[:, j], color=colour, linestyle=style, linewidth=1.4,
+                        label=label if (mode == "weave" and j == 0) else None)
+        for speed, marker in ((result.weave_speed, "o"), (result.capsize_speed, "s")):
+            if speed is not None and v[0] < speed < v[-1]:
+                ax.plot([speed], [0.0], marker=marker, color=colour, markersize=5)
+    if low:
+        span = max(high) - min(low)
+        ax.set_ylim(min(low) - 0.05 * span, max(high) + 0.05 * span)
+    v_all = np.concatenate([np.asarray(r.speeds, dtype=float) for r in results])
+    if v_all.max() > v_all.min():
+        ax.set_xlim(v_all.min(), v_all.max())
+    # the line styles, once, in black
+    for mode, style in MODE_STYLES.items():
+        if mode != "other":
+            ax.plot([], [], color="black", linestyle=style, label=mode)
+    ax.set_xlabel("speed v [m/s]")
+    ax.set_ylabel("real part of eigenvalue [1/s]")
+    if title:
+        ax.set_title(title, fontsize=10)
+    ax.legend(loc="best", fontsize="small", framealpha=0.9)
+    return save_figure(fig, path, dpi=150)
