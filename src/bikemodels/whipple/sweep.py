@@ -10,9 +10,9 @@ polynomials (:mod:`bikemodels.whipple.hurwitz`, equal to the eigenvalue
 route), and the eigenvalues at every requested speed from the native
 batched solver (the largest real part gives the margin over the speeds).
 
-The grid is cut into chunks; chunks run in this process by default, on a
-local Dask cluster (``workers=N``) or on an existing one
-(``scheduler=ADDRESS``). Results are gathered chunk by chunk as they finish
+The grid is cut into chunks, run by :mod:`bikemodels.dask_runner`: in this
+process by default, on a local Dask cluster (``workers=N``) or on an
+existing one (``scheduler=ADDRESS``). Results are gathered chunk by chunk as they finish
 (so nothing finished is lost); a chunk whose worker dies is rescheduled
 (Dask's ``allowed-failures``), one that raises is retried (``retries``), and
 one that still fails leaves NaN rows listed in ``SweepResult.failed`` while
@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..dask_runner import check_cluster_options, run_tasks
 from ..errors import BikemodelsError
 from . import hurwitz, stability
 from .design_space import grid_points, linear_matrices_batch, parse_axes
@@ -131,13 +132,7 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
         raise BikemodelsError(f"speeds: at most {MAX_SPEEDS} of them up to {MAX_SPEED:g} m/s "
                               f"(stability.MAX_SPEEDS, MAX_SPEED), got {speeds.size} up to "
                               f"{speeds[-1]:g} m/s")
-    if workers is not None and scheduler is not None:
-        raise BikemodelsError("give --workers or --scheduler, not both")
-    if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
-        raise BikemodelsError(f"--workers must be an integer from 1 to 256, got {workers!r}")
-    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.strip()):
-        raise BikemodelsError(f"--scheduler must be an address like tcp://HOST:PORT, "
-                              f"got {scheduler!r}")
+    check_cluster_options(workers, scheduler)
     for name, value, lo, hi in (("chunk", chunk, 1, MAX_CHUNK), ("retries", retries, 0, 100)):
         if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
             raise BikemodelsError(f"{name} must be an integer from {lo} to {hi}, got {value!r}")
@@ -151,67 +146,23 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
     points = grid_points(axes)
     chunks = [points[i:i + chunk] for i in range(0, len(points), chunk)]
     base_values = base.to_dict()
-    progress = progress or (lambda done, total: None)
     task = task or evaluate_chunk
     t0 = time.perf_counter()
-    if workers is None and scheduler is None:
-        parts, where, failed = [], "in-process", []
-        for k, c in enumerate(chunks):
-            parts.append(task(base_values, names, c, speeds))
-            progress(k + 1, len(chunks))
-    else:
-        parts, where, failed = _on_dask(task, chunks, base_values, names, speeds, workers,
-                                        scheduler, retries, progress)
+    outcome = run_tasks(task, [(base_values, names, c, speeds) for c in chunks],
+                        workers=workers, scheduler=scheduler, retries=retries, progress=progress)
+    parts = [_failed_rows(len(c)) if part is None else part
+             for c, part in zip(chunks, outcome.results)]
     values = np.concatenate(parts) if parts else np.empty((0, len(RESULT_COLUMNS)))
     frame = pd.DataFrame(points, columns=names)
     for j, col in enumerate(RESULT_COLUMNS):
         frame[col] = values[:, j] if col == "stable_ranges" else values[:, j].astype(float)
-    rows = [(k * chunk, min((k + 1) * chunk, len(points)), why) for k, why in failed]
-    return SweepResult(frame, speeds, axes, time.perf_counter() - t0, where, rows)
+    rows = [(f.index * chunk, min((f.index + 1) * chunk, len(points)), f.reason)
+            for f in outcome.failures]
+    return SweepResult(frame, speeds, axes, time.perf_counter() - t0, outcome.where, rows)
 
 
-def _on_dask(task, chunks, base_values, names, speeds, workers, scheduler, retries, progress):
-    try:
-        from dask.distributed import Client, LocalCluster, as_completed
-    except ImportError as exc:
-        raise BikemodelsError("--workers/--scheduler need Dask: "
-                              "pip install 'bikemodels[sweep]'") from exc
-    cluster = None
-    try:
-        if scheduler is not None:
-            try:
-                client = Client(scheduler, timeout="5s")
-            # any failure here is one of the address: OSError, TimeoutError,
-            # ValueError (port 'abc'), AssertionError (port 99999) seen
-            except Exception as exc:  # noqa: BLE001
-                raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
-            where = f"scheduler {scheduler}"
-        else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=50)
-            client = Client(cluster)
-            where = f"local cluster of {workers} workers"
-        with client:
-            # The speeds travel with each task, like its chunk: scattered
-            # once, they lived on the workers only, and a worker that died
-            # took them along, failing every chunk (all rows NaN).
-            futures = {client.submit(task, base_values, names, c, speeds,
-                                     retries=retries, pure=False): k
-                       for k, c in enumerate(chunks)}
-            parts = [None] * len(chunks)
-            failed = []
-            done = 0
-            for fut in as_completed(futures):
-                k = futures[fut]
-                try:
-                    parts[k] = fut.result()  # kept as soon as it arrives
-                except Exception as exc:  # failed after its retries: keep the rest
-                    failed.append((k, f"{type(exc).__name__}: {exc}"))
-                    parts[k] = np.full((len(chunks[k]), len(RESULT_COLUMNS)), np.nan, dtype=object)
-                    parts[k][:, RESULT_COLUMNS.index("stable_ranges")] = ""
-                done += 1
-                progress(done, len(chunks))
-        return parts, where, sorted(failed)
-    finally:
-        if cluster is not None:
-            cluster.close()
+def _failed_rows(n):
+    """The NaN rows of a chunk that failed (its ranges empty)."""
+    rows = np.full((n, len(RESULT_COLUMNS)), np.nan, dtype=object)
+    rows[:, RESULT_COLUMNS.index("stable_ranges")] = ""
+    return rows

@@ -1,0 +1,133 @@
+"""Run independent tasks in this process or on Dask, keeping every result that comes back.
+
+    >>> outcome = run_tasks(evaluate_chunk, [(a, b), (c, d)], workers=2)
+    >>> outcome.results        # results[k] = evaluate_chunk(*arguments[k]), None where k failed
+    >>> outcome.failures       # [TaskFailure(index, reason), ...]
+
+Shared by ``bikemodels sweep`` and ``bikemodels brake-study``. In this
+process when neither ``workers`` nor ``scheduler`` is given; on a local
+cluster of ``workers`` single-threaded worker processes; or on a running
+scheduler. Results are taken as tasks finish (a later failure loses
+nothing finished). A task whose worker dies is rescheduled by Dask (its
+``distributed.scheduler.allowed-failures``), one that raises is retried
+``retries`` times, and one that still fails is a :class:`TaskFailure` while
+every other result is kept.
+
+Each task's arguments travel with the task, never ``scatter``ed: scattered
+data lives on one worker only, and a worker that died took it along, failing
+every task that needed it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .errors import BikemodelsError
+
+MAX_WORKERS = 256
+
+
+@dataclass
+class TaskFailure:
+    """Task ``index`` failed (after its retries on Dask); ``reason``: 'ExceptionType: message'."""
+
+    index: int
+    reason: str
+
+
+@dataclass
+class RunOutcome:
+    """``results[k]``: what task k returned, None where it failed (listed in
+    ``failures``, by index); ``where``: 'in-process', 'local cluster of N
+    workers' or 'scheduler ADDRESS'."""
+
+    results: list
+    failures: list[TaskFailure] = field(default_factory=list)
+    where: str = "in-process"
+
+
+def check_cluster_options(workers, scheduler) -> None:
+    """Refuse a bad ``workers``/``scheduler`` pair with the CLI's option names."""
+    if workers is not None and scheduler is not None:
+        raise BikemodelsError("give --workers or --scheduler, not both")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= MAX_WORKERS):
+        raise BikemodelsError(f"--workers must be an integer from 1 to {MAX_WORKERS}, "
+                              f"got {workers!r}")
+    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.strip()):
+        raise BikemodelsError(f"--scheduler must be an address like tcp://HOST:PORT, "
+                              f"got {scheduler!r}")
+
+
+def run_tasks(task, arguments, *, workers=None, scheduler=None, retries=3, progress=None,
+              connect_timeout="5s") -> RunOutcome:
+    """``task(*arguments[k])`` for every k; see the module docstring.
+
+    ``task`` must be picklable by reference on Dask (a module-level function
+    or an instance of a module-level class the workers can import).
+    ``progress(done, total)`` is called as tasks finish. ``connect_timeout``:
+    how long to try reaching ``scheduler`` before giving up.
+    """
+    check_cluster_options(workers, scheduler)
+    if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= 100:
+        raise BikemodelsError(f"retries must be an integer from 0 to 100, got {retries!r}")
+    arguments = [tuple(a) for a in arguments]
+    progress = progress or (lambda done, total: None)
+    if workers is None and scheduler is None:
+        return _in_process(task, arguments, progress)
+    return _on_dask(task, arguments, workers, scheduler, retries, progress, connect_timeout)
+
+
+def _in_process(task, arguments, progress):
+    outcome = RunOutcome([None] * len(arguments))
+    for k, args in enumerate(arguments):
+        try:
+            outcome.results[k] = task(*args)
+        except Exception as exc:  # noqa: BLE001 - one failed task, as on Dask: keep the rest
+            outcome.failures.append(TaskFailure(k, _reason(exc)))
+        progress(k + 1, len(arguments))
+    return outcome
+
+
+def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_timeout):
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:
+        raise BikemodelsError("--workers/--scheduler need Dask: "
+                              "pip install 'bikemodels[sweep]'") from exc
+    cluster = None
+    try:
+        if scheduler is not None:
+            try:
+                client = Client(scheduler, timeout=connect_timeout)
+            # any failure here is one of the address: OSError, TimeoutError,
+            # ValueError (port 'abc'), AssertionError (port 99999) seen
+            except Exception as exc:  # noqa: BLE001
+                raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+            where = f"scheduler {scheduler}"
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=50)
+            client = Client(cluster)
+            where = f"local cluster of {workers} workers"
+        with client:
+            futures = {client.submit(task, *args, retries=retries, pure=False): k
+                       for k, args in enumerate(arguments)}
+            outcome = RunOutcome([None] * len(arguments), where=where)
+            done = 0
+            for fut in as_completed(futures):
+                k = futures.pop(fut)  # dropped: the cluster may forget it once read
+                try:
+                    outcome.results[k] = fut.result()
+                except Exception as exc:  # noqa: BLE001 - failed after its retries: keep the rest
+                    outcome.failures.append(TaskFailure(k, _reason(exc)))
+                done += 1
+                progress(done, len(arguments))
+        outcome.failures.sort(key=lambda f: f.index)
+        return outcome
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def _reason(exc):
+    return f"{type(exc).__name__}: {exc}"
