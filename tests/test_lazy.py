@@ -35,3 +35,12 @@ def test_star_import_gives_every_name(face):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_whipple_recovery_stays_the_function_once_its_module_is_imported():
+    """The map's module is recovery_map: a submodule named recovery would
+    replace the function on the package when imported."""
+    import bikemodels.whipple as face
+    from bikemodels.whipple import recovery_map
+
+    assert face.recovery is recovery_map.recovery and callable(face.recovery)

@@ -1,4 +1,4 @@
-"""The ``bikemodels`` command: ``stability``, ``optimize``, ``sweep``, ``tyre``.
+"""The ``bikemodels`` command: ``stability``, ``optimize``, ``sweep``, ``recovery``, ``tyre``.
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)``,
 which registers the parser and sets ``func`` to a callable taking the parsed
@@ -40,7 +40,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     from .whipple import cli as whipple_cli
     from .tyre import cli as tyre_cli
-    from .whipple import cli_optimize, cli_sweep
+    from .whipple import cli_optimize, cli_recovery, cli_sweep
     from .braking import cli as braking_cli
     from .braking import cli_calibrate
     from .fmu import cli as fmu_cli
@@ -54,6 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     tyre_cli.add_parser(sub)
     cli_optimize.add_parser(sub)
     cli_sweep.add_parser(sub)
+    cli_recovery.add_parser(sub)
     braking_cli.add_parser(sub)
     cli_calibrate.add_parser(sub)
     fmu_cli.add_parser(sub)
