@@ -14,7 +14,7 @@ the full nonlinear model (:meth:`Whipple.simulate`, the native Dormand-Prince
 integrator with its terminal events) runs without rider torques until the
 horizon. A run is
 
-* **fallen** when it ends early: |roll| reaches :data:`FALL_ROLL` or a
+* **fallen** when it ends early: the roll angle reaches ± :data:`FALL_ROLL` or a
   wheel's normal force reaches zero (the wheel lifts: the rolling-contact
   model ends there), located by the integrator's events;
 * **recovered** when it runs the whole horizon and roll and steer end
@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .._native.whipple_toroidal import NativeModelError
 from ..errors import BikemodelsError, ParameterError
 from .model import Whipple
 from .parameters import WhippleParameters
@@ -60,6 +61,9 @@ from .recovery_thresholds import (ATOL, COARSE_STEPS, DEFAULT_HORIZON, DEFAULT_M
                                   FALL_ROLL, KICKS, MAX_POINTS, RECOVERED_BAND, RTOL,
                                   SETTLE_WINDOW, SETTLED_FLOOR, TOLERANCE_FRACTION)
 from .stability_limits import MAX_SPEED
+
+#: Integrators a map may use (``Whipple.simulate``'s methods with events).
+METHODS = ("native", "stiff", "RK45", "DOP853", "LSODA", "BDF", "Radau")
 
 COLUMNS = ["rear_crown", "front_crown", "speed", "linear_stable", "max_real",
            "recovered", "recovered_positive", "recovered_negative",
@@ -78,17 +82,19 @@ class Outcome:
 
 def kicked_run(bike: Whipple, speed: float, kind: str, kick: float, *,
                horizon: float = DEFAULT_HORIZON, rtol: float = RTOL, atol: float = ATOL,
-               t_eval=None):
+               t_eval=None, method: str = "native"):
     """The nonlinear run of one kick (a :class:`Simulation`), as the map runs it.
 
     Output at ``t_eval``; by default at 0 and every 0.05 s over the last
     two :data:`SETTLE_WINDOW` of the horizon, what :func:`classify` reads.
+    ``method``: :meth:`Whipple.simulate`'s (the compiled Dormand-Prince by
+    default; a ``solve_ivp`` name drives the native right-hand side from scipy).
     """
     argument, _ = KICKS[kind]
     if t_eval is None:
         t_eval = np.concatenate([[0.0], _window_times(horizon)])
     return bike.simulate(horizon, speed=speed, **{argument: kick}, t_eval=t_eval,
-                         rtol=rtol, atol=atol, roll_limit=FALL_ROLL)
+                         rtol=rtol, atol=atol, roll_limit=FALL_ROLL, method=method)
 
 
 def _window_times(horizon):
@@ -100,7 +106,7 @@ def classify(run, horizon: float) -> Outcome:
     """Recovered, fallen or not settled, from a :func:`kicked_run` run.
 
     Recovered: the run lasted the whole horizon, and over the last
-    :data:`SETTLE_WINDOW` |roll| and |steer| stay within
+    :data:`SETTLE_WINDOW` the roll and steer angles stay within ±
     :data:`RECOVERED_BAND` and their peak is below that of the window before
     (still shrinking: a slowly growing mode that has not yet left the band
     is not recovered) or below :data:`SETTLED_FLOOR`.
@@ -133,15 +139,23 @@ class SignResult:
 
 
 def scan_sign(bike: Whipple, speed: float, kind: str, sign: int, max_kick: float,
-              tolerance: float, horizon: float = DEFAULT_HORIZON, rtol: float = RTOL) -> SignResult:
+              tolerance: float, horizon: float = DEFAULT_HORIZON, rtol: float = RTOL,
+              method: str = "native") -> SignResult:
     """Coarse scan of :data:`COARSE_STEPS` kicks up to ``max_kick``, then bisection."""
     count = 0
 
     def outcome(kick):
         nonlocal count
         count += 1
-        return classify(kicked_run(bike, speed, kind, sign * kick, horizon=horizon, rtol=rtol,
-                                   atol=rtol * ATOL / RTOL), horizon)
+        try:
+            run = kicked_run(bike, speed, kind, sign * kick, horizon=horizon, rtol=rtol,
+                             atol=rtol * ATOL / RTOL, method=method)
+        except NativeModelError as exc:
+            # the equations became singular on the way down (seen at 0.2 m/s:
+            # roll 1.36 rad, steer 0.98 rad), where the run's outputs cannot
+            # be rebuilt: a fall
+            return Outcome(False, f"fell: the model stopped ({exc})")
+        return classify(run, horizon)
 
     kicks = max_kick * np.arange(1, COARSE_STEPS + 1) / COARSE_STEPS
     results = [outcome(k) for k in kicks]
@@ -162,11 +176,11 @@ def scan_sign(bike: Whipple, speed: float, kind: str, sign: int, max_kick: float
 
 
 def recover_at(parameter_values: dict, speed: float, kind: str, max_kick: float,
-               tolerance: float, horizon: float, rtol: float) -> dict:
+               tolerance: float, horizon: float, rtol: float, method: str = "native") -> dict:
     """One row of the map (both kick signs) for one parameter set and speed;
     what each thread or Dask task runs (picklable by reference)."""
     bike = Whipple(WhippleParameters.from_dict(parameter_values))
-    plus, minus = (scan_sign(bike, speed, kind, s, max_kick, tolerance, horizon, rtol)
+    plus, minus = (scan_sign(bike, speed, kind, s, max_kick, tolerance, horizon, rtol, method)
                    for s in (+1, -1))
     return {"recovered": min(plus.recovered, minus.recovered),
             "recovered_positive": plus.recovered, "recovered_negative": minus.recovered,
@@ -231,7 +245,7 @@ def _crown_list(values, name, default):
     return [float(v) for v in values]
 
 
-def _check(kind, speeds, max_kick, tolerance, horizon, rtol):
+def _check(kind, speeds, max_kick, tolerance, horizon, rtol, method):
     if kind not in KICKS:
         raise BikemodelsError(f"kick must be one of {', '.join(KICKS)}, got {kind!r}")
     try:
@@ -261,19 +275,25 @@ def _check(kind, speeds, max_kick, tolerance, horizon, rtol):
                                         f"settle windows of {SETTLE_WINDOW:g} s), got {horizon!r}")
     if not (isinstance(rtol, (int, float)) and 1e-13 <= rtol <= 1e-4):
         raise ParameterError("rtol", f"must lie in [1e-13, 1e-4], got {rtol!r}")
+    if method not in METHODS:
+        raise ParameterError("method", f"must be one of {', '.join(METHODS)}, got {method!r}")
     return speeds, float(max_kick), float(tolerance), float(horizon), float(rtol)
 
 
 def recovery(kick: str = "roll-rate", speeds=None, parameters: WhippleParameters | None = None,
              *, rear_crowns=None, front_crowns=None, max_kick: float | None = None,
              horizon: float = DEFAULT_HORIZON, tolerance: float | None = None,
-             rtol: float = RTOL, threads: int | None = None, workers: int | None = None,
-             scheduler: str | None = None, retries: int = 3, progress=None) -> RecoveryMap:
+             rtol: float = RTOL, method: str = "native", threads: int | None = None,
+             workers: int | None = None, scheduler: str | None = None, retries: int = 3,
+             progress=None) -> RecoveryMap:
     """The recovery map of ``kick`` ('roll' [rad], 'roll-rate' or 'steer-rate'
     [rad/s]) at ``speeds`` [m/s] (default 0-10 m/s in 0.5 m/s steps), for
     every pair of ``rear_crowns`` x ``front_crowns`` [m] (default: the
     parameters' rcR, rcF). See the module docstring for what is recovered.
 
+    ``method``: the integrator, as :meth:`Whipple.simulate`'s (default the
+    compiled Dormand-Prince 5(4); "RK45" is scipy's, on the same native
+    right-hand side: the baseline of bench/bench_recovery.py).
     ``threads``: in-process threads (default: the machine's cores);
     ``workers``: a local Dask cluster of that many workers; ``scheduler``: a
     running Dask scheduler. ``progress(done, total)`` is called as rows finish.
@@ -281,7 +301,7 @@ def recovery(kick: str = "roll-rate", speeds=None, parameters: WhippleParameters
     base = WhippleParameters.benchmark() if parameters is None else parameters
     speeds = np.arange(0.0, 10.01, 0.5) if speeds is None else speeds
     speeds, max_kick, tolerance, horizon, rtol = _check(kick, speeds, max_kick, tolerance,
-                                                        horizon, rtol)
+                                                        horizon, rtol, method)
     rears = _crown_list(rear_crowns, "rcR", base.rcR)
     fronts = _crown_list(front_crowns, "rcF", base.rcF)
     crowns = [(r, f) for r in rears for f in fronts]
@@ -297,7 +317,7 @@ def recovery(kick: str = "roll-rate", speeds=None, parameters: WhippleParameters
     if threads is not None and not (isinstance(threads, int) and 1 <= threads <= 256):
         raise ParameterError("threads", f"must be an integer from 1 to 256, got {threads!r}")
     points = [(pair, float(v)) for pair in crowns for v in speeds]
-    arguments = [(sets[pair].to_dict(), v, kick, max_kick, tolerance, horizon, rtol)
+    arguments = [(sets[pair].to_dict(), v, kick, max_kick, tolerance, horizon, rtol, method)
                  for pair, v in points]
     progress = progress or (lambda done, total: None)
     t0 = time.perf_counter()

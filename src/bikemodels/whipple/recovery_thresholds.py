@@ -11,7 +11,7 @@ KICKS = {"roll": ("roll", "rad"), "roll-rate": ("roll_rate", "rad/s"),
 #: finds the edge instead of stopping short of it.
 DEFAULT_MAX_KICK = {"roll": 1.0, "roll-rate": 10.0, "steer-rate": 20.0}
 
-#: Recovered: |roll| and |steer| [rad] at most this over the last
+#: Recovered: the roll and steer angles within ± this [rad] over the last
 #: :data:`SETTLE_WINDOW` of the horizon: within about half a degree of
 #: upright, far below any fall and well above the integration error.
 RECOVERED_BAND = 0.01
@@ -23,7 +23,7 @@ SETTLE_WINDOW = 3.0
 #: test: there the integration error (rtol 1e-8 of an O(1) state) is a
 #: noticeable part of the signal, and a decay cannot be told from noise.
 SETTLED_FLOOR = 1e-6
-#: Fallen: |roll| [rad] reaches this (the model's own limit,
+#: Fallen: the roll angle [rad] reaches ± this (the model's own limit,
 #: ``model.ROLL_LIMIT``: the wheel planes nearly flat, the toroidal contact
 #: close to undefined); a wheel's normal force reaching zero also ends a run
 #: as fallen.
