@@ -28,7 +28,7 @@ from bench.machine import banner
 from bench.tables import ratio, table
 
 CROWNS = [0.0, 0.1, 0.3]
-MAX_KICK = 4.0  # rad/s: above the benchmark's basin at every speed and crown (3.6 rad/s)
+MAX_KICK = 4.0  # rad/s: above the knife-edge benchmark's basin (2.7 rad/s); crowned, it recovers from all above 8 m/s
 
 
 def main(argv=None):

@@ -7,10 +7,11 @@ about 2.3 rad/s at 4.5 m/s), 20 s horizons; the longer comparison is slow.
 import numpy as np
 import pytest
 
+from bikemodels._native.whipple_toroidal import NativeModelError
 from bikemodels.errors import BikemodelsError, ParameterError
 from bikemodels.whipple import Whipple, recovery
 from bikemodels.whipple.model import ROLL_LIMIT
-from bikemodels.whipple.recovery_map import classify, kicked_run
+from bikemodels.whipple.recovery_map import classify, kicked_run, scan_sign
 from bikemodels.whipple.recovery_thresholds import FALL_ROLL
 
 from tests.oracles import published
@@ -134,6 +135,17 @@ def test_a_recovered_kick_below_the_weave_speed_leaves_the_bicycle_faster():
     assert classify(run, HORIZON).recovered
     rear_rate = run.y[-1, bike.state_names.index("u_theta_R")]  # rad/s, negative forwards
     assert -rear_rate * bike.parameters.rR > published.characteristic("weave_speed")
+
+
+def test_a_run_the_model_cannot_continue_is_a_fall():
+    """At 0.2 m/s a 0.2 rad/s roll-rate kick topples the bicycle; at roll
+    1.36 rad, steer 0.98 rad the reduced mass matrix turns singular before
+    the roll limit, and the run's outputs cannot be rebuilt there."""
+    bike = Whipple()
+    with pytest.raises(NativeModelError, match="singular"):
+        kicked_run(bike, 0.2, "roll-rate", 0.2)
+    result = scan_sign(bike, 0.2, "roll-rate", +1, 4.0, 0.1)  # the first coarse kick is 0.2
+    assert result.recovered <= 0.1 and result.failure.startswith("fell")
 
 
 def test_the_fall_limit_is_the_models_own():

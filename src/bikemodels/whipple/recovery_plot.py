@@ -13,7 +13,8 @@ check_plot_path = check_figure_path
 def plot_recovery(result, path, title=None):
     """Write the figure of a ``RecoveryMap`` (the smaller of the two kick
     signs per speed). A failing kick that recovers again at a larger kick
-    (a gap) is marked with an open circle. Written whole or not at all;
+    (a gap) is marked with an open circle; a dashed line marks the largest
+    kick scanned (a curve on it recovered from every kick). Written whole or not at all;
     returns ``path`` as a Path."""
     path = check_plot_path(path)
     from matplotlib.figure import Figure
@@ -37,10 +38,13 @@ def plot_recovery(result, path, title=None):
         for j, (lo, hi) in enumerate(result.stable_ranges[(rear, front)]):
             ax.axvspan(lo, hi, color=colour, alpha=0.12, zorder=0,
                        label="linear self-stable" if (k == 0 and j == 0) else None)
+    # a curve on this line recovered from every kick scanned: the basin is larger
+    ax.axhline(result.max_kick, color="0.5", linestyle="--", linewidth=0.9,
+               label="largest kick scanned")
     speeds = result.frame["speed"].to_numpy(dtype=float)
     if speeds.max() > speeds.min():
         ax.set_xlim(speeds.min(), speeds.max())
-    ax.set_ylim(bottom=0.0)
+    ax.set_ylim(0.0, 1.08 * result.max_kick)
     ax.set_xlabel("speed v [m/s]")
     ax.set_ylabel(f"largest {result.kind} kick recovered from [{result.unit}]")
     heading = f"recovery from a {result.kind} kick, {result.horizon:g} s horizon"

@@ -16,8 +16,9 @@ DEFAULT_MAX_KICK = {"roll": 1.0, "roll-rate": 10.0, "steer-rate": 20.0}
 #: upright, far below any fall and well above the integration error.
 RECOVERED_BAND = 0.01
 #: [s] The two windows compared at the end of the horizon: longer than a
-#: weave period (1.9 s at the benchmark's weave speed, shorter above), so
-#: a window's peak is the oscillation's envelope.
+#: weave period (1.8 s at the benchmark's weave speed, 1.6 s or less at the
+#: roller bike's, shorter above), so a window's peak is the oscillation's
+#: envelope.
 SETTLE_WINDOW = 3.0
 #: [rad] An amplitude this small counts as settled without the shrinking
 #: test: there the integration error (rtol 1e-8 of an O(1) state) is a
