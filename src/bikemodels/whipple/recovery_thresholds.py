@@ -2,20 +2,21 @@
 (:mod:`bikemodels.whipple.recovery_map`), in a module of their own: the
 ``recovery`` command's help quotes them without importing the model."""
 
-#: Kick kinds: the argument of ``Whipple.simulate`` each sets, and its unit.
+#: The kick kinds, each with the argument of ``Whipple.simulate`` it sets and
+#: its unit.
 KICKS = {"roll": ("roll", "rad"), "roll-rate": ("roll_rate", "rad/s"),
          "steer-rate": ("steer_rate", "rad/s")}
-#: Largest kick scanned by default, per kind: above every basin met on the
-#: benchmark (0.29 rad, 2.7 rad/s roll rate, 4.6 rad/s steer rate at 5 m/s)
-#: and the child's roller bike (8.2 rad/s roll rate at 7.5 m/s), so the scan
+#: The largest kick scanned by default, per kind, above every basin met on
+#: the benchmark (0.29 rad, 2.7 rad/s roll rate, 4.6 rad/s steer rate at 5 m/s)
+#: and the child's roller bike (8.9 rad/s roll rate at 10 m/s), so the scan
 #: finds the edge instead of stopping short of it.
 DEFAULT_MAX_KICK = {"roll": 1.0, "roll-rate": 10.0, "steer-rate": 20.0}
 
-#: Recovered: the roll and steer angles within ± this [rad] over the last
-#: :data:`SETTLE_WINDOW` of the horizon: within about half a degree of
-#: upright, far below any fall and well above the integration error.
+#: A run has recovered when its roll and steer angles stay within ± this
+#: [rad] over the last :data:`SETTLE_WINDOW` of the horizon (about half a
+#: degree of upright): far below any fall and well above the integration error.
 RECOVERED_BAND = 0.01
-#: [s] The two windows compared at the end of the horizon: longer than a
+#: [s] The two windows compared at the end of the horizon, longer than a
 #: weave period (1.8 s at the benchmark's weave speed, 1.6 s or less at the
 #: roller bike's, shorter above), so a window's peak is the oscillation's
 #: envelope.
@@ -24,7 +25,7 @@ SETTLE_WINDOW = 3.0
 #: test: there the integration error (rtol 1e-8 of an O(1) state) is a
 #: noticeable part of the signal, and a decay cannot be told from noise.
 SETTLED_FLOOR = 1e-6
-#: Fallen: the roll angle [rad] reaches ± this (the model's own limit,
+#: A run has fallen when its roll angle [rad] reaches ± this (the model's own limit,
 #: ``model.ROLL_LIMIT``: the wheel planes nearly flat, the toroidal contact
 #: close to undefined); a wheel's normal force reaching zero also ends a run
 #: as fallen.
@@ -39,10 +40,11 @@ DEFAULT_HORIZON = 40.0
 COARSE_STEPS = 20
 #: Default bisection tolerance, as a fraction of the largest kick.
 TOLERANCE_FRACTION = 1e-3
-#: Integrator tolerances of the map's runs (Dormand-Prince 5(4)): halving
+#: Integrator tolerances of the map's runs (Dormand-Prince 5(4)); halving
 #: rtol moves no value by more than the bisection tolerance
 #: (tests/whipple/test_recovery.py).
 RTOL, ATOL = 1e-8, 1e-10
-#: Most (crown pair, speed) points of one map: ~50 simulations of ~10 ms
-#: each per point, so 20 000 points are about three hours on one core.
+#: The most points (crown pairs times speeds) of one map, about 50
+#: simulations of ~10 ms each per point, so 20 000 points are about three
+#: hours on one core.
 MAX_POINTS = 20_000
