@@ -168,3 +168,11 @@ def test_bad_input_names_the_parameter(kwargs, error, needle):
     arguments = {"kick": "roll-rate", "speeds": [5.0]} | kwargs
     with pytest.raises(error, match=needle):
         recovery(arguments.pop("kick"), arguments.pop("speeds"), **arguments)
+
+
+@pytest.mark.slow
+def test_a_two_worker_dask_cluster_gives_the_same_map(benchmark_map):
+    on_dask = recovery("roll-rate", [3.0, 4.5, 8.0], max_kick=MAX_KICK, horizon=HORIZON,
+                       tolerance=TOLERANCE, workers=2)
+    assert on_dask.where == "local cluster of 2 workers" and not on_dask.failed
+    assert on_dask.frame.equals(benchmark_map.frame)
