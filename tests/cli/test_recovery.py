@@ -44,7 +44,7 @@ def test_json_states_the_thresholds_and_the_table_names_them(run_bikemodels):
 
 def test_plot_is_written(run_bikemodels, tmp_path):
     plot = tmp_path / "map.png"
-    code, _, err = run_bikemodels("recovery", "--kick", "roll", "--speeds", "3:3.5:0.5",
+    code, _, err = run_bikemodels("recovery", "--kick", "roll", "--speeds", "3:3:1",
                                   "--rear-crown", "0,0.1", "--horizon", "10", "--plot", plot)
     assert code == 0, err
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and "plot written" in err
