@@ -204,3 +204,14 @@ def test_barrel_roller_wider_than_the_wheel_is_well_posed():
     assert np.abs(energy - energy[0]).max() / abs(energy[0]) < ENERGY_DRIFT
     oracle = Bicycle(bike.parameters.to_dict())
     assert max(np.abs(oracle.holonomic(q)).max() for q in sim.q[::20]) < 2e-13
+
+
+def test_a_slow_fall_that_turns_singular_ends_with_a_termination():
+    """At 0.2 m/s the bicycle falls over; the equations turn singular on the way
+    down. simulate ends there with a 'solver stopped' termination and every
+    row reconstructed (each from its own coordinates), not an exception."""
+    run = Whipple().simulate(40, speed=0.2, roll_rate=0.2, rtol=1e-8, atol=1e-10)
+    assert run.termination is not None and run.termination.event.startswith("solver stopped")
+    assert run.t[-1] <= run.termination.time < 40
+    assert np.isfinite(run.q).all() and np.isfinite(run.lam).all()
+    assert np.abs(run.constraint_residuals()).max() < 1e-9

@@ -7,7 +7,6 @@ about 2.3 rad/s at 4.5 m/s), 20 s horizons; the longer comparison is slow.
 import numpy as np
 import pytest
 
-from bikemodels._native.whipple_toroidal import NativeModelError
 from bikemodels.errors import BikemodelsError, ParameterError
 from bikemodels.whipple import Whipple, recovery
 from bikemodels.whipple.model import ROLL_LIMIT
@@ -140,10 +139,11 @@ def test_a_recovered_kick_below_the_weave_speed_leaves_the_bicycle_faster():
 def test_a_run_the_model_cannot_continue_is_a_fall():
     """At 0.2 m/s a 0.2 rad/s roll-rate kick topples the bicycle; at roll
     1.36 rad, steer 0.98 rad the reduced mass matrix turns singular before
-    the roll limit, and the run's outputs cannot be rebuilt there."""
+    the roll limit: the run ends there ('solver stopped'), a fall."""
     bike = Whipple()
-    with pytest.raises(NativeModelError, match="singular"):
-        kicked_run(bike, 0.2, "roll-rate", 0.2)
+    run = kicked_run(bike, 0.2, "roll-rate", 0.2)
+    assert "singular" in run.termination.event
+    assert not classify(run, 40.0).recovered
     result = scan_sign(bike, 0.2, "roll-rate", +1, 4.0, 0.1)  # the first coarse kick is 0.2
     assert result.recovered <= 0.1 and result.failure.startswith("fell")
 

@@ -568,6 +568,9 @@ class Whipple:
                                             atol=atol, method="dp5" if method == "native"
                                             else "stiff", events=terminal, partial=True)
             t_out, end = info["t"], info["termination"]
+            # each row's own coordinates start its reconstruction: one guess
+            # (q0) for all rows can miss a pose far from the start (a fall)
+            q_rows = info["q_rows"]
             reached = True
             if info["failure"] is not None:  # the model itself ends (e.g. a singular pose)
                 end = {"name": "solver stopped: " + info["failure"]["message"],
@@ -581,8 +584,10 @@ class Whipple:
             if reached and end is not None and (len(t_out) == 0 or end["time"] > t_out[-1]):
                 t_out = np.append(t_out, end["time"])  # the trajectory ends at the event
                 y = np.vstack([y, info["y_stop"]])
+                q_rows = np.vstack([q_rows, info["q_stop"]])
             stop = None if end is None else Termination(end["name"], end["time"])
-            return Simulation(self, t_out, y, r, q0, info["evaluations"], stop)
+            return Simulation(self, t_out, y, r, q_rows if len(q_rows) else q0,
+                              info["evaluations"], stop)
         from scipy.integrate import solve_ivp
 
         f = self.ode_function(r, q_guess=q0)

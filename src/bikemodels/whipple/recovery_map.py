@@ -53,7 +53,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .._native.whipple_toroidal import NativeModelError
 from ..errors import BikemodelsError, ParameterError
 from .model import Whipple
 from .parameters import WhippleParameters
@@ -147,14 +146,11 @@ def scan_sign(bike: Whipple, speed: float, kind: str, sign: int, max_kick: float
     def outcome(kick):
         nonlocal count
         count += 1
-        try:
-            run = kicked_run(bike, speed, kind, sign * kick, horizon=horizon, rtol=rtol,
-                             atol=rtol * ATOL / RTOL, method=method)
-        except NativeModelError as exc:
-            # the equations became singular on the way down (seen at 0.2 m/s:
-            # roll 1.36 rad, steer 0.98 rad), where the run's outputs cannot
-            # be rebuilt: a fall
-            return Outcome(False, f"fell: the model stopped ({exc})")
+        # a run whose equations turn singular on the way down (seen at 0.2 m/s:
+        # roll 1.36 rad, steer 0.98 rad) ends with a 'solver stopped'
+        # termination: classify counts it as a fall
+        run = kicked_run(bike, speed, kind, sign * kick, horizon=horizon, rtol=rtol,
+                         atol=rtol * ATOL / RTOL, method=method)
         return classify(run, horizon)
 
     kicks = max_kick * np.arange(1, COARSE_STEPS + 1) / COARSE_STEPS
