@@ -21,6 +21,11 @@ MODULES = [
     "bikemodels.braking.road", "bikemodels.braking.riders", "bikemodels.braking.inputs",
     "bikemodels.braking.limits", "bikemodels.braking.manoeuvre", "bikemodels.braking.signals",
     "bikemodels.braking.parameters", "bikemodels.braking.model",
+    "bikemodels.braking.sensors", "bikemodels.braking.plant", "bikemodels.braking.cli",
+    "bikemodels.braking.cli_calibrate", "bikemodels.braking.cli_study",
+    "bikemodels.braking.studies", "bikemodels.braking.rider_sample",
+    "bikemodels.braking.study_plot", "bikemodels.braking.plotting",
+    "bikemodels.braking.scipy_baseline", "bikemodels.braking.tolerances",
 ]
 SECTION = re.compile(r"^(Parameters|Returns)\n-{3,}$", re.MULTILINE)
 

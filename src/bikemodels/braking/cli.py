@@ -49,6 +49,19 @@ GRIP_HELP = "road grip (good = dry asphalt, normal = dry concrete, bad = wet asp
 
 
 def add_parser(subparsers):
+    """Register the ``brake`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run_cli`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``brake`` parser.
+    """
     parser = subparsers.add_parser("brake", help=__doc__.splitlines()[0], description=__doc__,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--speed", required=True, type=float, metavar="KMH",
@@ -83,6 +96,23 @@ def _rider(spec):
 
 
 def run_cli(args) -> int:
+    """Run ``bikemodels brake`` on parsed arguments: one braking manoeuvre, its events and summary printed (table, csv or json), the figure with ``--plot``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``brake`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line; nothing is left half-written (``bikemodels.cli.main`` prints it as one line, exit 2).
+    """
     from ..figures import check_figure_path
     from .inputs import pressure_input
     from .manoeuvre import Manoeuvre, run

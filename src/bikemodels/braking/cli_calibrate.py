@@ -48,6 +48,19 @@ from .cli import GRIP_HELP, _rider
 
 
 def add_parser(subparsers):
+    """Register the ``calibrate`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run_cli`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``calibrate`` parser.
+    """
     parser = subparsers.add_parser("calibrate", help=__doc__.splitlines()[0],
                                    description=__doc__,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -101,6 +114,23 @@ def _range(text):
 
 
 def run_cli(args) -> int:
+    """Run ``bikemodels calibrate`` on parsed arguments: the named parameters fitted to a measured run, printed with their standard errors, the fit figure with ``--plot``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``calibrate`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line; nothing is left half-written (``bikemodels.cli.main`` prints it as one line, exit 2).
+    """
     from ..figures import check_figure_path
     from .calibration import calibrate
     from .limits import MAX_SPEED

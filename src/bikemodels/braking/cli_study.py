@@ -55,6 +55,19 @@ TABLE_COLUMNS = ["rider", "frame_size", "grip", "speed_kmh", "pressure", "outcom
 
 
 def add_parser(subparsers):
+    """Register the ``brake-study`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run_cli`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``brake-study`` parser.
+    """
     parser = subparsers.add_parser("brake-study", help=__doc__.splitlines()[0],
                                    description=__doc__,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -85,6 +98,23 @@ def add_parser(subparsers):
 
 
 def run_cli(args) -> int:
+    """Run ``bikemodels brake-study`` on parsed arguments: the braking study over riders x frames x grips x speeds x pressure inputs, one row per run (stdout or ``-o FILE``), the figure with ``--plot``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``brake-study`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0, or 1 if any run failed (its row has the error).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line; nothing is left half-written (``bikemodels.cli.main`` prints it as one line, exit 2).
+    """
     from .studies import pressure_specs, study
 
     _check_output(args)  # before any computing

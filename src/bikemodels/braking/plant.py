@@ -59,7 +59,37 @@ class BrakingPlant:
     and the pressure sensors see the inputs held over the step that ended at
     the row (at the start: zero). The instruments remember the rows they
     have read (pulse times, held samples, noise), so a loop of steps reads
-    what ``run`` reads."""
+    what ``run`` reads.
+
+    Parameters
+    ----------
+    model : BrakingModel
+        The model to step.
+    y0 : array_like
+        The starting state (independent coordinates, speeds, first-order
+        states; SI units).
+    q0 : array_like
+        A guess of the full coordinates at the start (the constraint solve's
+        warm start).
+    substeps : int, optional
+        ROS2 substeps per call, 1 to MAX_SUBSTEPS.
+    rtol, atol : float, optional
+        Tolerances of the step control (``rtol=0``: no control, fixed cost).
+    max_substeps : int, optional
+        Most substeps of one call (default 16 x ``substeps``).
+    jacobian_reuse : int, optional
+        Calls one difference Jacobian may serve under the control.
+    sensors : SensorSpec, optional
+        The instruments whose readings end the outputs (None: no readings).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``substeps``, ``max_substeps``, ``jacobian_reuse`` or
+        ``sensors`` when out of range or of the wrong type.
+    ~bikemodels.errors.BikemodelsError
+        When the native plant refuses the start (the message says why).
+    """
 
     def __init__(self, model, y0, q0, substeps=1, rtol=1e-3, atol=1e-6,
                  max_substeps=None, jacobian_reuse=JACOBIAN_REUSE, sensors=None):
@@ -95,9 +125,37 @@ class BrakingPlant:
 
     @property
     def t(self):
+        """The plant's clock [s] (0 at the start)."""
         return self.native_plant.t
 
     def step(self, dt, p_front=0.0, p_rear=0.0, T_drive=0.0) -> dict:
+        """Advance the plant by ``dt`` with the inputs held over the step.
+
+        Parameters
+        ----------
+        dt : float
+            The step [s], from MIN_PLANT_STEP to MAX_PLANT_STEP.
+        p_front, p_rear : float, optional
+            Brake line pressures [Pa], 0 to inputs.MAX_PRESSURE.
+        T_drive : float, optional
+            Drive torque at the rear wheel [N m], |T_drive| up to
+            MAX_DRIVE_TORQUE.
+
+        Returns
+        -------
+        dict
+            The outputs at the end of the step, as ``outputs()``.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the input out of its range.
+        ~bikemodels.errors.ConcurrentUseError
+            While another thread's call on this plant runs.
+        ~bikemodels.errors.BikemodelsError
+            When the step fails within ``max_substeps`` (the plant keeps the
+            state before it).
+        """
         dt = check_input("dt", dt, MIN_PLANT_STEP, MAX_PLANT_STEP, "s")
         inputs = list(check_inputs(p_front, p_rear, T_drive))
         with self._claim("step"):
@@ -132,9 +190,37 @@ class BrakingPlant:
         step it reads t, y, q, u (``model.index(name)`` gives the q and u
         entries; speeds in u, wheel speed (u[pitch] + u[theta_F]) R0) and
         writes r = [p_front, p_rear, T_drive] (Pa, Pa, N m; pressures not
-        negative). Returns a DataFrame: time, the outputs of ``outputs()``
-        at each row, and the inputs held from that row on (the last row's
-        are NaN)."""
+        negative).
+
+        Parameters
+        ----------
+        dt : float
+            The step [s], from MIN_PLANT_STEP to MAX_PLANT_STEP.
+        steps : int
+            Steps to take, 1 to ``MAX_RUN_STEPS`` of the native module.
+        controller : capsule
+            The compiled controller (a C function pointer of the CONTROLLER
+            prototype).
+        user : capsule, optional
+            The controller's own data pointer, passed through.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per step and the start: time [s], the outputs of
+            ``outputs()`` at each row, and the inputs held from that row on
+            (the last row's are NaN).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``dt`` or ``steps`` when out of range.
+        ~bikemodels.errors.ConcurrentUseError
+            While another thread's call on this plant runs.
+        ~bikemodels.errors.BikemodelsError
+            When a step fails or the controller is refused (the message says
+            which).
+        """
         import pandas as pd
         dt = check_input("dt", dt, MIN_PLANT_STEP, MAX_PLANT_STEP, "s")
         if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) \
@@ -172,6 +258,20 @@ class BrakingPlant:
         return pd.DataFrame(table)
 
     def outputs(self) -> dict:
+        """The plant's outputs now: the body signals of ``braking.run`` (SI
+        units, ``signals.UNITS``) and, with ``sensors``, the instruments'
+        readings.
+
+        Returns
+        -------
+        dict
+            Output name -> float.
+
+        Raises
+        ------
+        ~bikemodels.errors.ConcurrentUseError
+            While another thread's call on this plant runs.
+        """
         with self._claim("outputs"):
             return self._outputs()
 

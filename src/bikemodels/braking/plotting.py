@@ -18,7 +18,29 @@ EVENT_STYLE = {"front_lockup": ("tab:red", "lock-up"), "rear_liftoff": ("tab:ora
 
 
 def plot_manoeuvre(result, path, title=None):
-    """Write the figure of a BrakingResult; the format follows the extension."""
+    """Write the figure of a braking run as the paper's figs. 7-9: pressure,
+    wheel speeds, front slip, pitch rate, rear lift, fork deflection and the
+    sensor's acceleration against time, events marked.
+
+    Parameters
+    ----------
+    result : BrakingResult
+        The run (``braking.run``).
+    path : str or os.PathLike
+        The figure file; its extension gives the format.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (whole or not at all).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For an unusable path or an unsupported format.
+    """
     path = check_figure_path(path)
     from matplotlib.figure import Figure
 
@@ -59,7 +81,27 @@ CALIBRATION_PANELS = {
 
 def plot_calibration(calibration, path, title=None):
     """Write the measured-against-fitted figure of a Calibration: the
-    pressure that drove both, then each measured signal with the model's."""
+    pressure that drove both, then each measured signal with the model's.
+
+    Parameters
+    ----------
+    calibration : Calibration
+        The fit (``braking.calibrate``), with its measurement.
+    path : str or os.PathLike
+        The figure file; its extension gives the format.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (whole or not at all).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For an unusable path or an unsupported format.
+    """
     path = check_figure_path(path)
     from matplotlib.figure import Figure
 

@@ -57,13 +57,39 @@ MAX_SAMPLE = 1_000_000
 
 
 def frame_size_for(inseam: float) -> float:
-    """The Table 1 frame size nearest 0.66 x inseam [m]."""
+    """The frame size of a rider: the size of Maier et al. 2017 Table 1
+    (MARKET_FRAME_SIZES) nearest 0.66 x inseam.
+
+    Parameters
+    ----------
+    inseam : float
+        Standing crotch height [m].
+
+    Returns
+    -------
+    float
+        The frame size [m].
+    """
     target = FRAME_SIZE_PER_INSEAM * inseam
     return min(MARKET_FRAME_SIZES, key=lambda size: abs(size - target))
 
 
 def distribution(sex: str):
-    """(mean, covariance) of (stature [m], ln mass [ln kg], inseam [m]) of ``sex``."""
+    """The trivariate normal distribution the riders of one sex are drawn from
+    (see the module: means and spreads from the shipped percentile riders,
+    the ANSUR II correlations).
+
+    Parameters
+    ----------
+    sex : {"male", "female"}
+
+    Returns
+    -------
+    mean : numpy.ndarray
+        Means of (stature [m], ln mass [ln kg], inseam [m]), shape (3,).
+    covariance : numpy.ndarray
+        Their covariance, shape (3, 3).
+    """
     p5, p50, p95 = (rider(f"{sex}_p{p}") for p in (5, 50, 95))
     values = {"stature": lambda r: r.stature, "log_mass": lambda r: math.log(r.mass),
               "inseam": lambda r: r.inseam}
@@ -77,7 +103,26 @@ def distribution(sex: str):
 
 
 def sample_riders(n: int, seed: int = 0) -> list[Rider]:
-    """``n`` riders drawn as the module docstring says; the same for the same seed."""
+    """Riders drawn as the module says; the same riders for the same seed.
+
+    Parameters
+    ----------
+    n : int
+        How many, 1 to MAX_SAMPLE.
+    seed : int, optional
+        Seed of numpy's default generator, not negative.
+
+    Returns
+    -------
+    list of Rider
+        Named ``sample{seed}_{k}``; stature and inseam [m], mass [kg], the
+        frame size of :func:`frame_size_for`.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``riders``: ``n`` or ``seed`` not an integer or out of range.
+    """
     _check_sample(n, seed)
     rng = np.random.default_rng(seed)
     sexes = np.where(rng.random(n) < 0.5, "male", "female")
@@ -116,8 +161,24 @@ def _draw_within_limits(rng, mean, cov, n):
 
 
 def parse_sample(spec: str) -> tuple[int, int]:
-    """(N, SEED) of ``sample:N[:SEED]`` (the CLI's --riders; SEED default 0),
-    checked as sample_riders checks them."""
+    """The size and seed of a ``sample:N[:SEED]`` spec (the CLI's --riders),
+    checked as :func:`sample_riders` checks them.
+
+    Parameters
+    ----------
+    spec : str
+        ``sample:N`` or ``sample:N:SEED`` (SEED default 0).
+
+    Returns
+    -------
+    (int, int)
+        (N, SEED).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``riders``: not of that form, or N or SEED out of range.
+    """
     parts = spec.split(":")
     if len(parts) not in (2, 3) or parts[0] != "sample":
         raise ParameterError("riders", f"expected sample:N[:SEED], got {spec!r}")

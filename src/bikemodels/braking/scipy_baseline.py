@@ -58,7 +58,35 @@ def _event_functions(model, plan, rhs):
 
 def integrate(model, plan, method, y0, q0) -> Trajectory:
     """The plan integrated by scipy's ``method``, restarted at each input
-    breakpoint; the rows at the sample times from its dense output."""
+    breakpoint; the rows at the sample times from its dense output (the
+    bench's baseline to the native CVODE run).
+
+    Parameters
+    ----------
+    model : BrakingModel
+        The model (its native right-hand side).
+    plan : object
+        The manoeuvre's integration plan (inputs and their breakpoints, sample
+        times [s], events, rtol, atol, max_step), as ``manoeuvre`` builds it.
+    method : str
+        ``solve_ivp``'s method: "Radau", "BDF" or "LSODA".
+    y0 : numpy.ndarray
+        The reduced state at the start of rolling.
+    q0 : numpy.ndarray
+        The full coordinates there (the projections' warm start).
+
+    Returns
+    -------
+    Trajectory
+        The rows at the sample times up to the end, the events found, why it
+        ended and the counts (steps, right-hand sides, Jacobians).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``manoeuvre`` when the integration fails (the time and
+        scipy's message).
+    """
     rhs = _Rhs(model, plan.inputs, q0)
     events = _event_functions(model, plan, rhs)
     cuts = sorted({t for t in plan.input_times if plan.t_roll < t < plan.t_end} | {plan.t_end})

@@ -164,7 +164,24 @@ class SensorSpec:
 
     @classmethod
     def from_dict(cls, values: dict) -> "SensorSpec":
-        """From a mapping of field names (a TOML table); unknown keys refused."""
+        """A SensorSpec from a mapping of its field names (a TOML table).
+
+        Parameters
+        ----------
+        values : dict
+            Field name -> value, in the fields' units (``pressure_range`` a
+            (low, high) pair in Pa); fields not given keep their defaults.
+
+        Returns
+        -------
+        SensorSpec
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``sensors`` for an unknown key, or the field whose value is
+            out of its range.
+        """
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - known)
         if unknown:
@@ -174,12 +191,29 @@ class SensorSpec:
 
     @property
     def noisy(self):
+        """True if any of the analog channels gets noise (a noise setting > 0)."""
         return self.accel_noise > 0 or self.gyro_noise > 0 or self.pressure_noise > 0
 
 
 def load_sensor_spec(path) -> SensorSpec:
-    """A SensorSpec from the ``[sensors]`` table of a TOML file (keys: the
-    SensorSpec fields; ``pressure_range = [low, high]``; the rest default)."""
+    """A SensorSpec from the ``[sensors]`` table of a TOML file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file; its ``[sensors]`` keys are the SensorSpec fields
+        (``pressure_range = [low, high]`` in Pa), the rest default.
+
+    Returns
+    -------
+    SensorSpec
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file: no ``[sensors]`` table, an unknown key or a value out
+        of its range (the message names the setting).
+    """
     path = file_path(path)
     data = read_toml(path)
     if not isinstance(data.get("sensors"), dict):
@@ -218,8 +252,27 @@ class InstrumentRows:
 
 
 def instrument_rows(model, times, q, u, acc_x, acc_z, pressures) -> InstrumentRows:
-    """InstrumentRows from rows of full q, u, the frame accelerations and the
-    (front, rear) pressures (an (N, 2) array)."""
+    """What the instruments see, taken from the rows of a run.
+
+    Parameters
+    ----------
+    model : BrakingModel
+        The model the rows belong to (its coordinate index).
+    times : array_like
+        Row times [s], shape (N,).
+    q, u : numpy.ndarray
+        Full coordinates and speeds at the rows, shape (N, n) (SI units:
+        m, rad, m/s, rad/s).
+    acc_x, acc_z : array_like
+        Kinematic acceleration of the data-acquisition box along frame x and
+        z [m/s^2], shape (N,).
+    pressures : array_like
+        (front, rear) brake line pressures [Pa], shape (N, 2).
+
+    Returns
+    -------
+    InstrumentRows
+    """
     i = model.index
     pressures = np.asarray(pressures, float)
     return InstrumentRows(np.asarray(times, float), q[:, i("pitch")], u[:, i("pitch")],
@@ -230,13 +283,46 @@ def instrument_rows(model, times, q, u, acc_x, acc_z, pressures) -> InstrumentRo
 
 
 def sensor_readings(model, spec: SensorSpec, rows: InstrumentRows) -> dict:
-    """The readings (column name -> array, ``UNITS``) at the rows of one run."""
+    """The instruments' readings at the rows of one run (one block).
+
+    Parameters
+    ----------
+    model : BrakingModel
+        The model of the run (gravity, slope and wheel radius R0).
+    spec : SensorSpec
+        The instruments' settings.
+    rows : InstrumentRows
+        What the instruments see at the rows.
+
+    Returns
+    -------
+    dict
+        Column name -> array over the rows, in the units of ``UNITS``.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``sensors`` if ``spec`` is not a SensorSpec.
+    """
     return Instruments(model, spec).read(rows)
 
 
 class Instruments:
     """The instruments of one run, read block by block (see the module): the
-    C of bm_sensors.c (bikemodels._native.sensors), the FMU's, row by row."""
+    C of bm_sensors.c (bikemodels._native.sensors), the FMU's, row by row.
+
+    Parameters
+    ----------
+    model : BrakingModel
+        The model of the run (gravity, slope and wheel radius R0).
+    spec : SensorSpec
+        The instruments' settings.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``sensors`` if ``spec`` is not a SensorSpec.
+    """
 
     def __init__(self, model, spec: SensorSpec):
         if not isinstance(spec, SensorSpec):
@@ -250,6 +336,19 @@ class Instruments:
             spec.gyro_noise, spec.pressure_noise, spec.seed, v["g"], v["slope"], v["R0"])
 
     def read(self, rows: InstrumentRows) -> dict:
+        """The readings at the next block of rows, carrying the pulse times,
+        held samples and noise generator on from the block before.
+
+        Parameters
+        ----------
+        rows : InstrumentRows
+            The block's rows, times after the previous block's.
+
+        Returns
+        -------
+        dict
+            Column name -> array over the rows, in the units of ``UNITS``.
+        """
         out = self.native.read(rows.time, rows.pitch, rows.pitch_rate, rows.acc_x, rows.acc_z,
                                rows.theta_front, rows.theta_rear, rows.rate_front,
                                rows.rate_rear, rows.p_front, rows.p_rear)
@@ -257,7 +356,29 @@ class Instruments:
 
     def read_row(self, time, pitch, pitch_rate, acc_x, acc_z, theta_front, theta_rear,
                  rate_front, rate_rear, p_front, p_rear) -> dict:
-        """The readings at one row (floats), as ``read`` of that row."""
+        """The readings at one row, as ``read`` of that one row.
+
+        Parameters
+        ----------
+        time : float
+            [s], after the previous row's.
+        pitch, pitch_rate : float
+            Frame pitch [rad] and its rate [rad/s], positive nose down.
+        acc_x, acc_z : float
+            Kinematic acceleration of the data-acquisition box along frame x
+            and z [m/s^2].
+        theta_front, theta_rear : float
+            Wheel angles relative to the frame [rad].
+        rate_front, rate_rear : float
+            Their rates [rad/s].
+        p_front, p_rear : float
+            Brake line pressures [Pa].
+
+        Returns
+        -------
+        dict
+            Column name -> float, in the units of ``UNITS``.
+        """
         return dict(zip(_native.READINGS, self.native.read_row(
             time, pitch, pitch_rate, acc_x, acc_z, theta_front, theta_rear, rate_front,
             rate_rear, p_front, p_rear)))

@@ -74,8 +74,25 @@ class StudyRun:
 
 @dataclass
 class StudyResult:
-    """``frame``: one row per run, its inputs then RESULT_COLUMNS (``error``
-    empty where the run succeeded); ``where``: how it ran."""
+    """What a braking study returns.
+
+    Attributes
+    ----------
+    frame : pandas.DataFrame
+        One row per run: its inputs (rider, sex, stature [m], mass [kg],
+        frame, frame_size, grip, speed_kmh [km/h], pressure, pressure_rate
+        [bar/s], road) then RESULT_COLUMNS (event times [s] from the start
+        of braking, the summary in SI units, wall_time [s]; ``error`` empty
+        where the run succeeded).
+    seconds : float
+        Wall time of the whole study [s].
+    where : str
+        How it ran (in this process, a local cluster, a scheduler).
+    runs : list of StudyRun
+        The inputs of each row.
+    sampled : bool
+        True if the riders were drawn by ``sample:N``.
+    """
 
     frame: pd.DataFrame
     seconds: float
@@ -85,11 +102,26 @@ class StudyResult:
 
     @property
     def failed(self) -> pd.DataFrame:
+        """The rows of the runs that failed (``error`` not empty)."""
         return self.frame[self.frame["error"] != ""]
 
 
 def outcome_of(events: dict, ended_by: str) -> str:
-    """The run's outcome (module docstring) from its event report and why it ended."""
+    """The run's outcome (see the module), the most severe its events show.
+
+    Parameters
+    ----------
+    events : dict
+        The run's event report (``BrakingResult.events``: event name -> its
+        details or None).
+    ended_by : str
+        Why the run ended (``stats["ended_by"]``: "standstill", ...).
+
+    Returns
+    -------
+    str
+        One of OUTCOMES.
+    """
     if events["nose_over"] is not None:
         return "nose-over"
     if events["rear_liftoff"] is not None:
@@ -100,9 +132,21 @@ def outcome_of(events: dict, ended_by: str) -> str:
 
 
 def run_chunk(runs: list) -> list:
-    """The result columns (RESULT_COLUMNS, as a dict) of each run; what a
-    Dask worker runs. A run that raises is a row with its error; the model
-    of one rider, frame and grip is built once per chunk."""
+    """The result columns of each run; what a Dask worker runs. A run that
+    raises is a row with its error; the model of one rider, frame and grip
+    is built once per chunk.
+
+    Parameters
+    ----------
+    runs : list of StudyRun
+        The chunk's runs.
+
+    Returns
+    -------
+    list of dict
+        One dict of RESULT_COLUMNS per run, in order (NaN for an event that
+        did not happen).
+    """
     models = {}
     rows = []
     for r in runs:
@@ -130,15 +174,45 @@ def run_chunk(runs: list) -> list:
 
 
 def failed_row(reason: str) -> dict:
+    """The result columns of a run that failed: NaN values, its ``error``.
+
+    Parameters
+    ----------
+    reason : str
+        The error, as the row shows it.
+
+    Returns
+    -------
+    dict
+        RESULT_COLUMNS -> value.
+    """
     row = {name: np.nan for name in RESULT_COLUMNS}
     row.update(outcome="", ended_by="", error=reason)
     return row
 
 
 def resolve_riders(spec) -> list[Rider]:
-    """``"all"`` (the shipped riders), ``"sample:N[:SEED]"`` (drawn from
-    ANSUR II, rider_sample.py), or names / TOML files / Riders (a list or a
-    comma-separated string)."""
+    """The riders of a study.
+
+    Parameters
+    ----------
+    spec : str or sequence
+        ``"all"`` (the shipped riders), ``"sample:N[:SEED]"`` (drawn from
+        ANSUR II, rider_sample.py), or names / TOML files / Riders (a list
+        or a comma-separated string).
+
+    Returns
+    -------
+    list of Rider
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``riders`` (an empty entry or list), or the rider or sample
+        spec that is not known or not valid.
+    ~bikemodels.errors.FileFormatError
+        For a rider file that cannot be read.
+    """
     sample = _sample_spec(spec)
     if sample is not None:
         from .rider_sample import sample_riders
@@ -165,6 +239,22 @@ def _sample_spec(spec):
 
 
 def resolve_grips(spec) -> list[str]:
+    """The grips of a study, each a name of ``tyre.grip_surfaces.GRIP_SURFACES``.
+
+    Parameters
+    ----------
+    spec : str or sequence of str
+        ``"all"``, or names (a list or a comma-separated string).
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``grips``: an unknown name, an empty entry or list.
+    """
     if isinstance(spec, str) and spec.strip() == "all":
         return list(GRIP_SURFACES)
     grips = _items(spec, "grips")
@@ -176,7 +266,24 @@ def resolve_grips(spec) -> list[str]:
 
 
 def resolve_speeds(speeds) -> list[float]:
-    """Speeds [km/h] at the start of braking, each in (0, limits.MAX_SPEED]."""
+    """The speeds of a study at the start of braking.
+
+    Parameters
+    ----------
+    speeds : str or sequence of float
+        Speeds [km/h], a list or a comma-separated string, each in
+        (0, limits.MAX_SPEED] (converted to km/h).
+
+    Returns
+    -------
+    list of float
+        The speeds [km/h].
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``speeds``: none, not a number, or out of range.
+    """
     if isinstance(speeds, str):
         speeds = _items(speeds, "speeds")
     try:
@@ -193,9 +300,25 @@ def resolve_speeds(speeds) -> list[float]:
 
 
 def pressure_specs(spec) -> list:
-    """The single inputs of ``SPEC[;SPEC...]`` (trapezoid ranges expanded by
-    inputs.expand_pressure_specs), of a list of such, or PressureSeries;
-    not read yet."""
+    """The single pressure inputs of a study, not read yet.
+
+    Parameters
+    ----------
+    spec : str, PressureSeries or sequence
+        ``SPEC[;SPEC...]`` as ``bikemodels brake --pressure`` takes it (each
+        trapezoid field optionally a range ``LO..HI/N``, expanded by
+        inputs.expand_pressure_specs), a list of such, or PressureSeries.
+
+    Returns
+    -------
+    list
+        One spec string (or PressureSeries) per single input.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``pressure``: no input, or a spec that is not valid.
+    """
     items = [spec] if isinstance(spec, (str, PressureSeries)) else list(spec)
     out = []
     for item in items:
@@ -206,12 +329,50 @@ def pressure_specs(spec) -> list:
 
 
 def read_pressures(specs) -> list[tuple[str, PressureSeries]]:
-    """(label, series) of each of pressure_specs' inputs."""
+    """Read each of the study's pressure inputs.
+
+    Parameters
+    ----------
+    specs : list
+        Spec strings or PressureSeries, as :func:`pressure_specs` returns.
+
+    Returns
+    -------
+    list of (str, PressureSeries)
+        (label, series) of each input; pressures in Pa, times in s.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        For a spec that is not valid.
+    ~bikemodels.errors.FileFormatError
+        For a pressure file that cannot be read (its line).
+    """
     return [(s.name, s) if isinstance(s, PressureSeries) else (s, pressure_input(s))
             for s in specs]
 
 
 def resolve_frames(spec) -> list[tuple[str, Frame | None]]:
+    """The frames of a study.
+
+    Parameters
+    ----------
+    spec : None, str or sequence
+        None (the test bike scaled to each rider's frame size), or frame
+        files / Frames (a list or a comma-separated string).
+
+    Returns
+    -------
+    list of (str, Frame or None)
+        (label, frame) of each; ("", None) for the scaled test bike.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``frames``: an empty entry or list.
+    ~bikemodels.errors.FileFormatError
+        For a frame file that cannot be read.
+    """
     if spec is None:
         return [("", None)]
     items = _items(spec, "frames")
@@ -237,7 +398,18 @@ def _items(spec, name) -> list:
 
 
 def pressure_rate(label: str) -> float:
-    """The rise rate [bar/s] of a trapezoid spec, NaN for a file."""
+    """The rise rate of a trapezoid pressure input (its first field).
+
+    Parameters
+    ----------
+    label : str
+        The input's label: a ``trapezoid:RATE,...`` spec or a file name.
+
+    Returns
+    -------
+    float
+        The rise rate [bar/s]; NaN for anything but a trapezoid.
+    """
     if not label.startswith("trapezoid:"):
         return np.nan
     return float(label[len("trapezoid:"):].split(",")[0])
@@ -255,6 +427,45 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
     each rider); ``road``: a road spec (``bump:...`` or a CSV file) for
     every run. ``workers``/``scheduler``: where to run (dask_runner);
     ``progress(done, total)`` as chunks finish.
+
+    Parameters
+    ----------
+    riders : str or sequence, optional
+        See :func:`resolve_riders`.
+    grips : str or sequence of str, optional
+        ``"all"`` or names (:func:`resolve_grips`).
+    speeds : str or sequence of float, optional
+        Speeds at the start of braking [km/h].
+    pressures : str, PressureSeries or sequence, optional
+        See :func:`pressure_specs`.
+    frames : None, str or sequence, optional
+        See :func:`resolve_frames`.
+    road : str, optional
+        A road spec (``bump:...`` or a CSV file) for every run.
+    workers : int, optional
+        Local Dask workers (None: in this process).
+    scheduler : str, optional
+        Address of a running Dask scheduler.
+    chunk : int, optional
+        Runs per task, 1 to 10,000.
+    retries : int, optional
+        Times a task lost with its worker is retried, 0 to 100.
+    progress : callable, optional
+        ``progress(done, total)``, called as chunks finish.
+
+    Returns
+    -------
+    StudyResult
+        One row per run; a run that failed is a row with its ``error``.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument that is not valid (``chunk``, ``retries``,
+        ``riders``, ``grips``, ``speeds``, ``frames``, ``pressure``,
+        ``workers``, ``scheduler``).
+    ~bikemodels.errors.BikemodelsError
+        For a study of more than MAX_RUNS runs (before anything runs).
     """
     check_cluster_options(workers, scheduler)
     for name, value, lo, hi in (("chunk", chunk, 1, 10_000), ("retries", retries, 0, 100)):

@@ -25,7 +25,21 @@ MAX_PANELS = 36
 
 
 def check_plot_inputs(path, pressure_specs) -> None:
-    """Refuse a plot that cannot be drawn before anything runs."""
+    """Refuse a plot that cannot be drawn, before anything runs.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The figure file asked for.
+    pressure_specs : iterable
+        The study's pressure inputs (spec strings or series); the figure needs
+        trapezoids at two rise rates or more.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For an unusable path or format, or fewer than two trapezoid rise rates.
+    """
     check_figure_path(path)
     rates = {pressure_rate(s) for s in pressure_specs if isinstance(s, str)}
     if len({r for r in rates if np.isfinite(r)}) < 2:
@@ -34,7 +48,27 @@ def check_plot_inputs(path, pressure_specs) -> None:
 
 
 def plot_study(result, path):
-    """The envelope (named riders) or the nose-over fraction (sampled riders) into ``path``."""
+    """Write the figure of a braking study: the envelope (named riders) or the
+    nose-over fraction (sampled riders) against the pressure rise rate [bar/s].
+
+    Parameters
+    ----------
+    result : StudyResult
+        The study (``braking.study``); failed runs are left out and counted
+        in the title.
+    path : str or os.PathLike
+        The figure file; its extension gives the format.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (whole or not at all).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For an unusable path or an unsupported format.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

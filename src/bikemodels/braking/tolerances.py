@@ -18,7 +18,22 @@ SPEED_TIME = 0.01  # s
 
 
 def absolute_tolerances(model, atol: float) -> np.ndarray:
-    """atol per entry of ``model``'s reduced state [q_ind, u_ind, x] (see SPEED_TIME)."""
+    """The absolute tolerance of each entry of ``model``'s reduced state
+    [q_ind, u_ind, x]: ``atol`` for coordinates and first-order states,
+    ``atol / SPEED_TIME`` for speeds (the same position error).
+
+    Parameters
+    ----------
+    model : BrakingModel
+        The model (its independent coordinates and speeds, ``n_x``).
+    atol : float
+        The coordinates' tolerance [m or rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        One tolerance per reduced state entry.
+    """
     nq, nu = len(model.ind_q), len(model.ind_u)
     out = np.full(nq + nu + model.n_x, float(atol))
     out[nq:nq + nu] = atol / SPEED_TIME
