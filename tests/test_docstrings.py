@@ -26,6 +26,7 @@ MODULES = [
     "bikemodels.braking.studies", "bikemodels.braking.rider_sample",
     "bikemodels.braking.study_plot", "bikemodels.braking.plotting",
     "bikemodels.braking.scipy_baseline", "bikemodels.braking.tolerances",
+    "bikemodels.tyre.tir", "bikemodels.tyre.magic_formula", "bikemodels.tyre.cli",
 ]
 SECTION = re.compile(r"^(Parameters|Returns)\n-{3,}$", re.MULTILINE)
 

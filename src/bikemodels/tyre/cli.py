@@ -40,7 +40,19 @@ EXAMPLES = """examples:
 
 
 def add_parser(subparsers):
-    """Register ``tyre`` on the ``bikemodels`` subcommand parsers."""
+    """Register the ``tyre`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``tyre`` parser.
+    """
     doc = __doc__.splitlines()
     parser = subparsers.add_parser("tyre", help=doc[0].replace("``", ""),
                                    description=__doc__.replace("``", ""), epilog=EXAMPLES,
@@ -75,6 +87,23 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
+    """Run ``bikemodels tyre`` on parsed arguments: what a ``.tir`` file holds and its pure longitudinal force Fx0 [N] at the loads and slips asked, the curves with ``--plot``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``tyre`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line; nothing is left half-written (``bikemodels.cli.main`` prints it as one line, exit 2).
+    """
     import numpy as np
 
     from .fit import grip_scaling

@@ -94,14 +94,43 @@ _EXP_LIMIT = 700.0  # exp(700) ~ 1e304: the largest exponent kept finite with ro
 
 def defaulted_keys(props) -> tuple:
     """The keys of :data:`EXPECTED_KEYS` (for the file's version) that the
-    file lacks, so that the model uses their defaults."""
+    file lacks, so that the model uses their defaults.
+
+    Parameters
+    ----------
+    props : TyreProperties
+        A parsed .tir file.
+
+    Returns
+    -------
+    tuple of str
+        The missing keys, in EXPECTED_KEYS' order.
+    """
     return tuple(k for k in EXPECTED_KEYS[props.version] if not props.has(k))
 
 
 def longitudinal_coefficients(props) -> dict:
     """The coefficients the longitudinal model uses, from a TyreProperties:
     scaling factors default to 1 (LMUV to 0), absent polynomial terms to 0;
-    FNOMIN, PCX1, PDX1 and PKX1 are required."""
+    FNOMIN, PCX1, PDX1 and PKX1 are required.
+
+    Parameters
+    ----------
+    props : TyreProperties
+        A parsed .tir file (SI units).
+
+    Returns
+    -------
+    dict
+        TIR key -> float (None for an absent optional key such as NOMPRES).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming a required key that is missing.
+    ~bikemodels.errors.FileFormatError
+        Naming the line and key of a value that is empty or not a number.
+    """
     c = {}
     for key in REQUIRED_KEYS:
         c[key] = props.number(key)
@@ -132,7 +161,20 @@ class FxTerms:
 def smooth_abs(v, v_low):
     """|v| above ``v_low``, below it the parabola (v^2 + v_low^2) / (2 v_low):
     continuous with its slope at |v| = v_low and never below v_low / 2, so
-    that it can divide. Used for low-speed slip and the sign of My."""
+    that it can divide. Used for low-speed slip and the sign of My.
+
+    Parameters
+    ----------
+    v : float or array_like
+        A speed [m/s].
+    v_low : float
+        Where the parabola takes over [m/s], positive.
+
+    Returns
+    -------
+    numpy.ndarray
+        The smoothed |v| [m/s].
+    """
     a = np.abs(v)
     with np.errstate(over="ignore"):  # the parabola overflows only where it is not used
         return np.where(a >= v_low, a, (a * a + v_low * v_low) / (2.0 * v_low))
@@ -145,6 +187,25 @@ class MagicFormula:
     ``MagicFormula.from_coefficients(coeffs, version)`` a plain mapping of TIR
     key names. ``scaling`` overrides scaling factors (``{'LMUX': 0.5}``), as
     :meth:`with_scaling` does.
+
+    Parameters
+    ----------
+    props : TyreProperties
+        A parsed .tir file of MF 5.2, 6.1 or 6.2.
+    scaling : dict, optional
+        Scaling factor name -> value (finite, positive).
+    a_mu : float, optional
+        A of LMUX' (eq. 4.E8): 10 as Pacejka 2012, 1 as MFeval.
+    strict : bool, optional
+        Refuse a file that lacks coefficients of its version instead of
+        warning (TyreFileWarning) and using their defaults.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the coefficient that is missing, out of range or describes no
+        tyre at the nominal load, or the scaling factor not known or not
+        positive (with the file and line where the value came from).
     """
 
     def __init__(self, props, scaling=None, a_mu=A_MU, strict=False):
@@ -164,6 +225,29 @@ class MagicFormula:
 
     @classmethod
     def from_coefficients(cls, coefficients, version, a_mu=A_MU):
+        """A MagicFormula from a plain mapping of TIR key names (no file):
+        scaling factors default to 1, polynomial terms to 0.
+
+        Parameters
+        ----------
+        coefficients : dict
+            TIR key (any case) -> value in SI units; FNOMIN, PCX1, PDX1 and
+            PKX1 are required.
+        version : {"5.2", "6.1", "6.2"}
+            The Magic Formula version.
+        a_mu : float, optional
+            A of LMUX' (eq. 4.E8).
+
+        Returns
+        -------
+        MagicFormula
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``version``, an unknown or missing coefficient, or one out
+            of range.
+        """
         if version not in ("5.2", "6.1", "6.2"):
             raise ParameterError("version", f"{version!r} is not '5.2', '6.1' or '6.2'")
         self = cls.__new__(cls)
@@ -185,11 +269,42 @@ class MagicFormula:
         return self
 
     def with_scaling(self, **factors) -> "MagicFormula":
-        """A copy with some scaling factors replaced, e.g. ``LMUX=0.4``."""
+        """A copy with some scaling factors replaced, e.g. ``LMUX=0.4``.
+
+        Parameters
+        ----------
+        **factors : float
+            Scaling factor name (LMUX, LKX, ...) -> value, finite and positive.
+
+        Returns
+        -------
+        MagicFormula
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming a factor not known or not positive.
+        """
         return self.with_coefficients(**_checked_scaling(factors))
 
     def with_coefficients(self, **values) -> "MagicFormula":
-        """A copy with some coefficients (TIR key names) replaced."""
+        """A copy with some coefficients (TIR key names) replaced.
+
+        Parameters
+        ----------
+        **values : float or None
+            Coefficient (any case) -> value in SI units.
+
+        Returns
+        -------
+        MagicFormula
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming a key that is not a coefficient of the longitudinal model,
+            or a value out of range.
+        """
         other = MagicFormula.__new__(MagicFormula)
         other.props, other.version, other.a_mu = self.props, self.version, self.a_mu
         other.defaulted = self.defaulted
@@ -209,11 +324,58 @@ class MagicFormula:
         """Pure-slip longitudinal force Fx0 [N] (eq. 4.E9), broadcast over
         ``kappa`` [-] and ``fz`` [N]. ``lmux`` overrides LMUX (the grip knob),
         ``pressure`` [Pa] is used by MF 6.x (default INFLPRES, else NOMPRES),
-        ``gamma`` is camber [rad], ``vx`` [m/s] is needed only if LMUV != 0."""
+        ``gamma`` is camber [rad], ``vx`` [m/s] is needed only if LMUV != 0.
+
+        Parameters
+        ----------
+        kappa : float or array_like
+            Longitudinal slip (ISO-W, dimensionless; -1 a locked wheel),
+            |kappa| up to SLIP_LIMIT.
+        fz : float or array_like
+            Vertical load [N], 0 to :meth:`load_limit`.
+        pressure : float, optional
+            Inflation pressure [Pa], MF 6.x only (default INFLPRES, else
+            NOMPRES); refused for MF 5.2.
+        lmux : float, optional
+            Replaces LMUX (positive).
+        gamma : float, optional
+            Camber [rad], within +-1.
+        vx : float or array_like, optional
+            Longitudinal speed [m/s], needed if LMUV != 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            Fx0 [N], broadcast over kappa and fz.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the input out of range (``kappa``, ``fz``, ``pressure``,
+            ``gamma``, ``lmux``, ``vx``), or where the coefficients give a
+            friction not positive, a negative slip stiffness or an overflow.
+        """
         return self.terms(kappa, fz, pressure, lmux, gamma, vx).fx0
 
     def terms(self, kappa, fz, pressure=None, lmux=None, gamma=0.0, vx=None) -> FxTerms:
-        """Fx0 with its intermediate terms Bx, Cx, Dx, Ex, SHx, SVx, Kxk, mux."""
+        """Fx0 with its intermediate terms Bx, Cx, Dx, Ex, SHx, SVx, Kxk, mux.
+
+        Parameters
+        ----------
+        kappa, fz, pressure, lmux, gamma, vx
+            As :meth:`fx0`.
+
+        Returns
+        -------
+        FxTerms
+            fx0 and kxk [N], dx and svx [N], shx (slip), bx, cx, ex, mux and
+            dfz (dimensionless), broadcast over kappa and fz.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            As :meth:`fx0`.
+        """
         c = self.coefficients
         kappa = self._slip(kappa)
         fz = self._load(fz)
@@ -283,7 +445,27 @@ class MagicFormula:
                                    f"FNOMIN = {c['FNOMIN']:g} N")
 
     def slip_stiffness(self, fz, pressure=None):
-        """Kxk = dFx0/dkappa at kappa = -SHx [N] (eq. 4.E15)."""
+        """The longitudinal slip stiffness Kxk = dFx0/dkappa at kappa = -SHx
+        (eq. 4.E15).
+
+        Parameters
+        ----------
+        fz : float or array_like
+            Vertical load [N], 0 to :meth:`load_limit`.
+        pressure : float, optional
+            Inflation pressure [Pa], MF 6.x only (default INFLPRES, else
+            NOMPRES); refused for MF 5.2.
+
+        Returns
+        -------
+        numpy.ndarray
+            Kxk [N] (per unit slip).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``fz`` or ``pressure`` out of range.
+        """
         c = self.coefficients
         fz = self._load(fz)
         dfz = self._dfz(fz)
@@ -312,6 +494,26 @@ class MagicFormula:
 
         Zero where PTX1..3 are zero (no relaxation data): see
         :class:`~bikemodels.tyre.transient.TransientSlip` for the fallback.
+
+        Parameters
+        ----------
+        fz : float or array_like
+            Vertical load [N], 0 to :meth:`load_limit`.
+        pressure : float, optional
+            Inflation pressure [Pa], MF 6.x only (default INFLPRES, else
+            NOMPRES); refused for MF 5.2.
+
+        Returns
+        -------
+        numpy.ndarray
+            sigma_kappa [m].
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``fz`` or ``pressure`` out of range, or the key the
+            formula needs that the file lacks (UNLOADED_RADIUS,
+            LONGITUDINAL_STIFFNESS).
         """
         c = self.coefficients
         fz = self._load(fz)
@@ -342,6 +544,37 @@ class MagicFormula:
         ``vr / smooth_abs(vr, v_low)``, which is sign(vr) above ``v_low``
         (default VXLOW, else 1 m/s) and goes smoothly through 0 below, so a
         locked or stopped wheel has no rolling resistance and nothing chatters.
+
+        Parameters
+        ----------
+        fz : float or array_like
+            Vertical load [N], 0 to :meth:`load_limit`.
+        vx : float or array_like
+            Longitudinal speed [m/s].
+        fx : float or array_like, optional
+            Longitudinal force [N].
+        vr : float or array_like, optional
+            Rolling speed Omega Re [m/s] (default ``vx``).
+        pressure : float, optional
+            Inflation pressure [Pa], MF 6.x only (default INFLPRES, else
+            NOMPRES); refused for MF 5.2.
+        gamma : float, optional
+            Camber [rad].
+        v_low : float, optional
+            Speed below which the sign goes smoothly through 0 [m/s]
+            (default VXLOW, else 1).
+
+        Returns
+        -------
+        numpy.ndarray
+            My [N m], negative when rolling forward (ISO-W).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the input that is not finite or out of range, or the key
+            the formula needs that the file lacks (UNLOADED_RADIUS, LONGVL,
+            NOMPRES).
         """
         c = self.coefficients
         fz = self._load(fz)

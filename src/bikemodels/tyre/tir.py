@@ -180,6 +180,7 @@ class Section:
 
     @property
     def is_table(self) -> bool:
+        """True if the section holds a table of number rows (or its header)."""
         return bool(self.rows) or self.columns is not None
 
 
@@ -201,17 +202,54 @@ class TyreProperties:
 
     # ------------------------------------------------------------ lookup
     def sections_named(self, name) -> list:
+        """Every section of that name, in file order.
+
+        Parameters
+        ----------
+        name : str
+            The section's name (any case), without brackets.
+
+        Returns
+        -------
+        list of Section
+        """
         name = name.upper()
         return [s for s in self.sections if s.name == name]
 
     def section(self, name) -> Section | None:
-        """The first section of that name, or None."""
+        """The first section of that name.
+
+        Parameters
+        ----------
+        name : str
+            The section's name (any case), without brackets.
+
+        Returns
+        -------
+        Section or None
+            None if the file has none.
+        """
         found = self.sections_named(name)
         return found[0] if found else None
 
     def table(self, name):
-        """Rows of the table section ``name`` as a list of tuples (columns in
-        ``section.columns``). Several sections of that name: ParameterError."""
+        """The rows of a table section, as read.
+
+        Parameters
+        ----------
+        name : str
+            The table section's name (any case), e.g. ``"SHAPE"``.
+
+        Returns
+        -------
+        list of tuple of float
+            One tuple per row (the columns in ``section.columns``).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the section, if the file has no such table or several.
+        """
         found = [s for s in self.sections_named(name) if s.is_table]
         if not found:
             raise ParameterError(name, f"{self.path} has no table section [{name.upper()}]")
@@ -222,7 +260,27 @@ class TyreProperties:
         return list(found[0].rows)
 
     def entry(self, key, section=None) -> Entry | None:
-        """The entry for ``key`` (in ``section`` if given), or None if absent."""
+        """The entry of a key: its value, line and comment.
+
+        Parameters
+        ----------
+        key : str
+            The key (any case).
+        section : str, optional
+            Look only in the section(s) of that name; needed for a key defined
+            in several sections (``MASS``).
+
+        Returns
+        -------
+        Entry or None
+            None if the key is absent.
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the key, if it is in several sections and ``section`` is
+            not given.
+        """
         key = key.upper()
         candidates = self.sections_named(section) if section else self.sections
         hits = [(s, s.entries[key]) for s in candidates if key in s.entries]
@@ -235,16 +293,80 @@ class TyreProperties:
         return hits[0][1]
 
     def has(self, key, section=None) -> bool:
+        """Whether the key is present with a value (not ``KEY =``).
+
+        Parameters
+        ----------
+        key : str
+            The key (any case).
+        section : str, optional
+            Look only in the section(s) of that name; needed for a key defined
+            in several sections (``MASS``).
+
+        Returns
+        -------
+        bool
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the key, if it is in several sections and ``section`` is
+            not given.
+        """
         e = self.entry(key, section)
         return e is not None and e.value is not None
 
     def get(self, key, default=None, section=None):
+        """The value of a key as read (str, int or float; SI units).
+
+        Parameters
+        ----------
+        key : str
+            The key (any case).
+        default : object, optional
+            Returned if the key is absent or empty.
+        section : str, optional
+            Look only in the section(s) of that name; needed for a key defined
+            in several sections (``MASS``).
+
+        Returns
+        -------
+        object
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the key, if it is in several sections and ``section`` is
+            not given.
+        """
         e = self.entry(key, section)
         return default if e is None or e.value is None else e.value
 
     def number(self, key, default=_REQUIRED, section=None) -> float:
-        """The value of ``key`` as a float. Missing or empty: ``default``, or
-        an error naming the key if no default is given."""
+        """The value of a key as a float (SI units for keys of a known dimension).
+
+        Parameters
+        ----------
+        key : str
+            The key (any case).
+        default : float or None, optional
+            Returned if the key is absent or empty; without it, that is an error.
+        section : str, optional
+            Look only in the section(s) of that name; needed for a key defined
+            in several sections (``MASS``).
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the key: absent without a default, or in several sections.
+        ~bikemodels.errors.FileFormatError
+            Naming the file, line and key: empty without a default, or not a
+            number.
+        """
         e = self.entry(key, section)
         if e is None or e.value is None:
             if default is not _REQUIRED:
@@ -259,6 +381,28 @@ class TyreProperties:
         return float(e.value)
 
     def string(self, key, default=_REQUIRED, section=None) -> str:
+        """The value of a key as a string.
+
+        Parameters
+        ----------
+        key : str
+            The key (any case).
+        default : str or None, optional
+            Returned if the key is absent or empty; without it, that is an error.
+        section : str, optional
+            Look only in the section(s) of that name; needed for a key defined
+            in several sections (``MASS``).
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming the key: absent or empty without a default, or in several
+            sections.
+        """
         e = self.entry(key, section)
         if e is None or e.value is None:
             if default is not _REQUIRED:
@@ -267,7 +411,20 @@ class TyreProperties:
         return str(e.value)
 
     def set(self, key, value, section, comment=""):
-        """Set ``key`` in ``section`` (created at the end if absent)."""
+        """Set a key's value in a section (the section created at the end if
+        absent); an existing entry keeps its line and, unless given, its comment.
+
+        Parameters
+        ----------
+        key : str
+            The key (any case).
+        value : str, int, float or None
+            The value, in SI units (None: an empty value).
+        section : str
+            The section's name (any case).
+        comment : str, optional
+            The trailing comment.
+        """
         key, name = key.upper(), section.upper()
         target = self.section(name)
         if target is None:
@@ -278,15 +435,18 @@ class TyreProperties:
                                     comment or (old.comment if old else ""))
 
     def copy(self) -> "TyreProperties":
+        """An independent (deep) copy, to change without changing this one."""
         return copy.deepcopy(self)
 
     # ------------------------------------------------------------ typed accessors
     @property
     def property_file_format(self) -> str | None:
+        """``[MODEL] PROPERTY_FILE_FORMAT`` (e.g. ``'MF_05'``, ``'PAC2002'``), or None."""
         return self.get("PROPERTY_FILE_FORMAT", section="MODEL")
 
     @property
     def fittyp(self) -> int | None:
+        """``[MODEL] FITTYP`` as an integer (the MF version code), or None."""
         value = self.get("FITTYP", section="MODEL")
         return int(value) if isinstance(value, (int, float)) else None
 
@@ -297,18 +457,22 @@ class TyreProperties:
 
     @property
     def fnomin(self) -> float:
+        """``[VERTICAL] FNOMIN``, the nominal load [N] (required)."""
         return self.number("FNOMIN", section="VERTICAL")
 
     @property
     def unloaded_radius(self) -> float | None:
+        """``[DIMENSION] UNLOADED_RADIUS`` [m], or None."""
         return self.number("UNLOADED_RADIUS", None, section="DIMENSION")
 
     @property
     def vertical_stiffness(self) -> float | None:
+        """``[VERTICAL] VERTICAL_STIFFNESS`` [N/m], or None."""
         return self.number("VERTICAL_STIFFNESS", None, section="VERTICAL")
 
     @property
     def vertical_damping(self) -> float | None:
+        """``[VERTICAL] VERTICAL_DAMPING`` [N s/m], or None."""
         return self.number("VERTICAL_DAMPING", None, section="VERTICAL")
 
     def __repr__(self):
@@ -317,8 +481,23 @@ class TyreProperties:
 
 # ---------------------------------------------------------------- reading
 def read_tir(path) -> TyreProperties:
-    """Read a .tir file. Raises FileFormatError (with line and key) if it is
-    malformed, uses units it cannot convert, or names no MF version."""
+    """Read a .tir file (the format: see the module), its values in SI units.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A regular file of at most MAX_TIR_BYTES, UTF-8 or latin-1.
+
+    Returns
+    -------
+    TyreProperties
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file, the line and the key: malformed, too large or not a
+        regular file, units it cannot convert, or no MF version named.
+    """
     path = Path(path)
     raw = read_regular_file(path, MAX_TIR_BYTES, "MAX_TIR_BYTES")
     if raw.startswith(b"\xef\xbb\xbf"):  # a UTF-8 byte-order mark is not part of line 1
@@ -331,7 +510,24 @@ def read_tir(path) -> TyreProperties:
 
 
 def parse_tir(text, path="<string>") -> TyreProperties:
-    """Parse the text of a .tir file (see :func:`read_tir`)."""
+    """Parse the text of a .tir file (see :func:`read_tir`).
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    path : str or os.PathLike, optional
+        The name the errors give.
+
+    Returns
+    -------
+    TyreProperties
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the line and key, as :func:`read_tir`.
+    """
     lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
     header, sections, current = [], [], None
     for number, raw in enumerate(lines, start=1):
@@ -539,12 +735,46 @@ def _factor(scale, dims):
 
 # ---------------------------------------------------------------- writing
 def write_tir(props, path, newline="\n"):
-    """Write ``props`` as a .tir file (SI units, LF line endings by default).
-    Reading the result gives the same values (floats are written with repr)."""
+    """Write a .tir file (SI units, LF line endings by default). Reading the
+    result gives the same values (floats are written with repr).
+
+    Parameters
+    ----------
+    props : TyreProperties
+        What to write.
+    path : str or os.PathLike
+        The file.
+    newline : str, optional
+        The line ending.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the key whose value has no .tir form (a boolean, a non-finite
+        number, a string with a quote or line break).
+    """
     Path(path).write_text(format_tir(props, newline), encoding="utf-8", newline="")
 
 
 def format_tir(props, newline="\n") -> str:
+    """The text of a .tir file, as :func:`write_tir` writes it.
+
+    Parameters
+    ----------
+    props : TyreProperties
+        What to write.
+    newline : str, optional
+        The line ending.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the key whose value has no .tir form.
+    """
     out = list(props.header)
     for i, section in enumerate(props.sections):
         if i:  # a separator before the first section would join the header on re-reading
