@@ -27,6 +27,10 @@ MODULES = [
     "bikemodels.braking.study_plot", "bikemodels.braking.plotting",
     "bikemodels.braking.scipy_baseline", "bikemodels.braking.tolerances",
     "bikemodels.tyre.tir", "bikemodels.tyre.magic_formula", "bikemodels.tyre.cli",
+    "bikemodels.fmu.binding", "bikemodels.fmu.braking", "bikemodels.fmu.cli",
+    "bikemodels.fmu.description", "bikemodels.fmu.export", "bikemodels.fmu.plant",
+    "bikemodels.fmu.resources", "bikemodels.fmu.structural", "bikemodels.fmu.units",
+    "bikemodels.fmu.whipple",
 ]
 SECTION = re.compile(r"^(Parameters|Returns)\n-{3,}$", re.MULTILINE)
 

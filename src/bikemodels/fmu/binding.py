@@ -15,18 +15,53 @@ DESCRIPTOR_FUNCTIONS = ("eom", "constraints", "holonomic", "events", "lookup_arg
 
 
 def file_name(manifest: dict) -> str:
+    """The file name of the model's binding source.
+
+    Parameters
+    ----------
+    manifest : dict
+        The generated model's manifest (``generated/<model>_manifest.json``).
+
+    Returns
+    -------
+    str
+        ``<model>_fmu_binding.c``.
+    """
     return f"{manifest['model']}_fmu_binding.c"
 
 
 def sizes(manifest: dict) -> dict:
     """The compile-time sizes of the shared solver (BM_N, BM_M, BM_NHOL), as setup.py
-    defines them for the model's extension."""
+    defines them for the model's extension.
+
+    Parameters
+    ----------
+    manifest : dict
+        The generated model's manifest (``generated/<model>_manifest.json``).
+
+    Returns
+    -------
+    dict
+        Macro name -> count (coordinates, constraints, holonomic constraints).
+    """
     s = manifest["sizes"]
     return {"BM_N": s["n_q"], "BM_M": s["n_constraints"], "BM_NHOL": s["n_hol"]}
 
 
 def binding_source(manifest: dict) -> str:
-    """The C text of the model's binding."""
+    """The C text of the model's binding: its generated functions by name and
+    its ``bm_model`` descriptor.
+
+    Parameters
+    ----------
+    manifest : dict
+        The generated model's manifest (``generated/<model>_manifest.json``).
+
+    Returns
+    -------
+    str
+        The C source.
+    """
     model = manifest["model"]
     upper = model.upper()
     functions = manifest["functions"]

@@ -110,7 +110,43 @@ def export_braking(model: BrakingModel, path, fmi_version=3, *, speed=DEFAULT_SP
                    jacobian_reuse=JACOBIAN_REUSE, sensors=None):
     """Write the FMU of ``model.plant(speed, ..., sensors=sensors)`` to ``path``
     (``sensors``: a SensorSpec, the start values of the FMU's sensor settings;
-    default SensorSpec()); returns the path."""
+    default SensorSpec()); returns the path.
+
+    Parameters
+    ----------
+    model : BrakingModel
+        The model to export; its start state (static equilibrium and steady
+        rolling) is solved here.
+    path : str or os.PathLike
+        The FMU file, written whole or not at all.
+    fmi_version : {3, 2}, optional
+        The FMI version of the co-simulation FMU.
+    speed : float, optional
+        Speed at the start [m/s] (default 20 km/h).
+    substeps : int, optional
+        ROS2 substeps per communication step.
+    rtol, atol : float, optional
+        Tolerances of the step control (``rtol=0``: none).
+    max_substeps : int, optional
+        Most substeps per communication step (default 16 x ``substeps``).
+    jacobian_reuse : int, optional
+        Communication steps one difference Jacobian may serve.
+    sensors : SensorSpec, optional
+        The start values of the FMU's sensor settings.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``fmi_version``, ``path``, ``sensors`` (not a SensorSpec, or a
+        seed beyond an Int32) or a plant setting out of range.
+    ~bikemodels.errors.BikemodelsError
+        If the FMU binary is not built or the plant cannot start.
+    """
     target = export.prepare(model.native.manifest["model"], path, fmi_version)
     instruments = _sensors(model, SensorSpec() if sensors is None else sensors)
     plant = model.plant(speed, substeps=substeps, rtol=rtol, atol=atol,

@@ -41,6 +41,19 @@ MAX_WHIPPLE_SPEED = 100.0  # m/s, as bikemodels stability (stability.MAX_SPEED)
 
 
 def add_parser(subparsers):
+    """Register the ``export-fmu`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``export-fmu`` parser.
+    """
     parser = subparsers.add_parser("export-fmu", help=__doc__.splitlines()[0],
                                    description=__doc__,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -77,6 +90,23 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
+    """Run ``bikemodels export-fmu`` on parsed arguments: the braking plant or the Whipple bicycle written as an FMI 3.0 or 2.0 co-simulation FMU.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``export-fmu`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line; nothing is left half-written (``bikemodels.cli.main`` prints it as one line, exit 2).
+    """
     from . import export
 
     for model, options in OPTIONS.items():

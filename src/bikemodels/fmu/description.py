@@ -47,6 +47,26 @@ def _causality(v):
 
 
 def fmi3(export: PlantExport, token: str) -> bytes:
+    """The FMI 3.0 co-simulation ``modelDescription.xml`` of an export: its
+    units, variables (SI units), outputs with their initial unknowns.
+
+    Parameters
+    ----------
+    export : PlantExport
+        What the FMU carries.
+    token : str
+        The instantiation token (FMI 3) or GUID (FMI 2).
+
+    Returns
+    -------
+    bytes
+        The XML, UTF-8 with its declaration.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For a unit with no FMI definition (bikemodels.fmu.units).
+    """
     variables = export.variables()
     root = ET.Element("fmiModelDescription", fmiVersion="3.0", modelName=export.title,
                       description=export.description, instantiationToken=token,
@@ -79,6 +99,28 @@ def fmi3(export: PlantExport, token: str) -> bytes:
 
 
 def fmi2(export: PlantExport, token: str, source_files) -> bytes:
+    """The FMI 2.0 co-simulation ``modelDescription.xml`` of an export (FMI 2
+    lists the C sources here; FMI 3 in buildDescription.xml).
+
+    Parameters
+    ----------
+    export : PlantExport
+        What the FMU carries.
+    token : str
+        The instantiation token (FMI 3) or GUID (FMI 2).
+    source_files : iterable of str
+        The C files under ``sources/`` to compile.
+
+    Returns
+    -------
+    bytes
+        The XML, UTF-8 with its declaration.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For a unit with no FMI definition (bikemodels.fmu.units).
+    """
     variables = export.variables()
     root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=export.title,
                       guid=token, description=export.description,
@@ -119,7 +161,22 @@ def fmi2(export: PlantExport, token: str, source_files) -> bytes:
 
 
 def build_description(model: str, source_files, definitions: dict) -> bytes:
-    """FMI 3's sources/buildDescription.xml: the C files to compile (C99, libm)."""
+    """FMI 3's sources/buildDescription.xml: the C files to compile (C99, libm).
+
+    Parameters
+    ----------
+    model : str
+        The model identifier.
+    source_files : iterable of str
+        The C files under ``sources/``.
+    definitions : dict
+        Preprocessor macro -> value (the solver's sizes).
+
+    Returns
+    -------
+    bytes
+        The XML, UTF-8 with its declaration.
+    """
     root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
     config = ET.SubElement(root, "BuildConfiguration", modelIdentifier=model,
                            description="the FMU wrapper, the fixed-step machinery, the "

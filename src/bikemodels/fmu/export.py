@@ -38,12 +38,39 @@ COMPILED = ("fmu_plant.c", "bm_constrained.c", "bm_integrate.c", "bm_sensors.c")
 
 
 def check_fmi_version(fmi_version):
+    """Refuse an FMI version other than 3 or 2.
+
+    Parameters
+    ----------
+    fmi_version : {3, 2}
+        The FMI version.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``fmi_version``.
+    """
     if fmi_version not in FMI_VERSIONS or isinstance(fmi_version, bool):
         raise ParameterError("fmi_version", f"must be 3 or 2, got {fmi_version!r}")
 
 
 def check_target(path) -> Path:
-    """The FMU's path, refused before any computing if it cannot be written."""
+    """The FMU's path, refused before any computing if it cannot be written.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The FMU file to write.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``path``: a directory, no such folder, or a folder not writable.
+    """
     target = Path(os.fspath(path))
     folder = target.parent
     if target.is_dir():
@@ -58,7 +85,29 @@ def check_target(path) -> Path:
 
 def prepare(model: str, path, fmi_version) -> Path:
     """Everything an export of ``model`` to ``path`` needs but the plant, checked
-    before its start state is solved: the FMI version, the path, the binary."""
+    before its start state is solved: the FMI version, the path, the binary.
+
+    Parameters
+    ----------
+    model : str
+        The generated model's name.
+    path : str or os.PathLike
+        The FMU file to write.
+    fmi_version : {3, 2}
+        The FMI version.
+
+    Returns
+    -------
+    pathlib.Path
+        The checked target.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``fmi_version`` or ``path``.
+    ~bikemodels.errors.BikemodelsError
+        If the platform has no binaries or the model's binary is not built.
+    """
     check_fmi_version(fmi_version)
     target = check_target(path)
     platform_folder(fmi_version)
@@ -67,7 +116,31 @@ def prepare(model: str, path, fmi_version) -> Path:
 
 
 def write_fmu(export: PlantExport, path, fmi_version: int = 3) -> Path:
-    """Write the FMU of ``export`` to ``path`` (FMI ``fmi_version`` 3 or 2)."""
+    """Write the FMU of an export, whole or not at all (a temporary file
+    beside the target, renamed onto it).
+
+    Parameters
+    ----------
+    export : PlantExport
+        What the FMU carries.
+    path : str or os.PathLike
+        The FMU file.
+    fmi_version : {3, 2}
+        The FMI version.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``fmi_version`` or ``path``.
+    ~bikemodels.errors.BikemodelsError
+        If the binary is missing or the export cannot be described (a unit
+        or a variable name).
+    """
     target = prepare(export.model, path, fmi_version)
     members = contents(export, fmi_version)
     handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part",
@@ -88,7 +161,25 @@ def write_fmu(export: PlantExport, path, fmi_version: int = 3) -> Path:
 
 
 def contents(export: PlantExport, fmi_version: int) -> list:
-    """(name in the archive, bytes) of every file of the FMU."""
+    """Every file of the FMU (see the module's layout).
+
+    Parameters
+    ----------
+    export : PlantExport
+        What the FMU carries.
+    fmi_version : {3, 2}
+        The FMI version.
+
+    Returns
+    -------
+    list of (str, bytes)
+        (name in the archive, content).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If the binary is missing or the export cannot be described.
+    """
     model, manifest = export.model, export.manifest
     entry = f"fmi{fmi_version}_entry.c"
     compiled = [entry, COMPILED[0], binding.file_name(manifest), f"{model}.c", *COMPILED[1:]]
@@ -117,6 +208,23 @@ def contents(export: PlantExport, fmi_version: int) -> list:
 
 
 def platform_folder(fmi_version: int) -> str:
+    """The folder under ``binaries/`` for this platform.
+
+    Parameters
+    ----------
+    fmi_version : {3, 2}
+        The FMI version.
+
+    Returns
+    -------
+    str
+        ``x86_64-linux`` (FMI 3) or ``linux64`` (FMI 2).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        On anything but Linux on x86-64 (the only binaries built).
+    """
     machine = platform.machine().lower()
     if sys.platform.startswith("linux") and machine in ("x86_64", "amd64"):
         return "x86_64-linux" if fmi_version == 3 else "linux64"
@@ -125,7 +233,22 @@ def platform_folder(fmi_version: int) -> str:
 
 
 def binary(model: str) -> Path:
-    """The FMU binary of a model, compiled at install."""
+    """The FMU binary of a model, compiled at install.
+
+    Parameters
+    ----------
+    model : str
+        The generated model's name.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If it is not built (the message says how to build it).
+    """
     path = Path(os.fspath(package_files.files("bikemodels.fmu") / "binaries" / f"{model}.so"))
     if not path.is_file():
         raise BikemodelsError(

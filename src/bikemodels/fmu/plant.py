@@ -91,9 +91,20 @@ class PlantExport:
 
     @property
     def model(self) -> str:
+        """The generated model's name (``braking_ebike``, ``whipple_toroidal``)."""
         return self.manifest["model"]
 
     def variables(self) -> list:
+        """Every FMU variable, in the order of their value references
+        (fmu_plant.h): time, the inputs, the outputs (the instruments'
+        readings last), the parameters (structural ones fixed, the others
+        tunable), the step controls, the instruments' settings.
+
+        Returns
+        -------
+        list of Variable
+            Units are the manifest's (SI).
+        """
         man = self.manifest
         out = [Variable("time", 0, "time", "Float64", "s", "simulation time")]
         for j, item in enumerate(man["inputs"]):

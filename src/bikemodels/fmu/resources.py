@@ -39,6 +39,17 @@ from .plant import PlantExport
 
 
 def bits(value: float) -> str:
+    """A real number as the 16 hex digits of its IEEE 754 bits (big-endian).
+
+    Parameters
+    ----------
+    value : float
+
+    Returns
+    -------
+    str
+        Exact, and read the same in any locale.
+    """
     return struct.pack(">d", float(value)).hex()
 
 
@@ -47,6 +58,24 @@ def _line(keyword, values) -> str:
 
 
 def plant_text(export: PlantExport, token: str) -> str:
+    """The text of ``resources/plant.txt`` (the format: see the module).
+
+    Parameters
+    ----------
+    export : PlantExport
+        What the FMU is built from.
+    token : str
+        The FMU's instantiation token (GUID).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        If a variable name is not an identifier or two are the same.
+    """
     man = export.manifest
     sizes = man["sizes"]
     names = [item["name"] for item in man["parameters"]]

@@ -20,7 +20,27 @@ NUDGE = 1e-3  # relative (absolute for values below 1)
 
 
 def structural_parameters(native, y0, q0, p, r) -> list:
-    """Per parameter of ``p``: does the start (y0, q0 its warm start, inputs r) depend on it?"""
+    """Which parameters the start depends on (see the module), each nudged
+    by NUDGE both ways.
+
+    Parameters
+    ----------
+    native : object
+        The model's native module (its ``state_derivative``).
+    y0 : numpy.ndarray
+        The reduced start state.
+    q0 : numpy.ndarray
+        Its full coordinates (the warm start of the completion).
+    p : array_like
+        The parameter vector (SI units).
+    r : array_like
+        The inputs at the start.
+
+    Returns
+    -------
+    list of bool
+        Per parameter: True if structural (fixed at export).
+    """
     reference = _start(native, y0, q0, p, r)
     flags = []
     for k in range(len(p)):

@@ -31,7 +31,23 @@ DIMENSIONLESS = ("", "-")
 
 
 def fmi_unit(unit: str) -> str | None:
-    """The FMI name of a manifest unit; None for a dimensionless quantity."""
+    """The FMI name of a manifest unit (Modelica's notation).
+
+    Parameters
+    ----------
+    unit : str
+        The unit as the manifest writes it (``"N m"``, ``"m/s^2"``, ...).
+
+    Returns
+    -------
+    str or None
+        ``"N.m"``, ``"m/s2"``, ...; None for a dimensionless quantity.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For a unit not in UNITS (the export stops).
+    """
     if unit in DIMENSIONLESS:
         return None
     if unit not in UNITS:
@@ -41,7 +57,24 @@ def fmi_unit(unit: str) -> str | None:
 
 
 def definitions(units) -> list:
-    """(FMI name, base exponents) of each distinct unit used, in first-use order."""
+    """The ``<UnitDefinitions>`` of the units used.
+
+    Parameters
+    ----------
+    units : iterable of str
+        Manifest units, repeats allowed.
+
+    Returns
+    -------
+    list of (str, dict)
+        (FMI name, SI base unit -> exponent) of each distinct unit, in
+        first-use order; dimensionless ones left out.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For a unit not in UNITS.
+    """
     seen = {}
     for unit in units:
         name = fmi_unit(unit)

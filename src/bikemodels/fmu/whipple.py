@@ -48,7 +48,43 @@ def _outputs(bike) -> list:
 def export_whipple(bike, path, fmi_version=3, *, speed=DEFAULT_SPEED, roll=0.0, steer=0.0,
                    roll_rate=0.0, steer_rate=0.0, substeps=1, rtol=1e-3, atol=1e-6,
                    max_substeps=None, jacobian_reuse=1):
-    """Write the FMU of the bicycle started at ``bike.upright_state(speed, ...)``."""
+    """Write the FMU of the bicycle started at ``bike.upright_state(speed, ...)``.
+
+    Parameters
+    ----------
+    bike : Whipple
+        The bicycle to export.
+    path : str or os.PathLike
+        The FMU file, written whole or not at all.
+    fmi_version : {3, 2}, optional
+        The FMI version of the co-simulation FMU.
+    speed : float, optional
+        Forward speed at the start [m/s] (default 5).
+    roll, steer : float, optional
+        Roll and steer angles at the start [rad].
+    roll_rate, steer_rate : float, optional
+        Their rates [rad/s].
+    substeps : int, optional
+        ROS2 substeps per communication step.
+    rtol, atol : float, optional
+        Tolerances of the step control (``rtol=0``: none).
+    max_substeps : int, optional
+        Most substeps per communication step (default 16 x ``substeps``).
+    jacobian_reuse : int, optional
+        Communication steps one difference Jacobian may serve.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``fmi_version``, ``path`` or a start value out of range.
+    ~bikemodels.errors.BikemodelsError
+        If the FMU binary is not built or the plant cannot start.
+    """
     target = export.prepare(bike.native.manifest["model"], path, fmi_version)
     q, u = bike.upright_state(speed, roll=roll, steer=steer, roll_rate=roll_rate,
                               steer_rate=steer_rate)
