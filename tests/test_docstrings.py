@@ -2,8 +2,9 @@
 numpydoc docstring; one that takes arguments says what it takes or returns
 in a ``Parameters`` or ``Returns`` section (what the API reference renders
 through napoleon). The modules' docstrings were written to this rule; the
-others (whipple.sweep, .stability, braking.sensors, .plant, .calibration,
-.measurement, tyre.tir, .magic_formula, fmu) are still to follow it."""
+others (whipple.stability, .cli, braking.calibration, .measurement) are
+still to follow it. Modules with no public function or class
+(tyre.grip_surfaces, whipple.stability_limits, _native) are not listed."""
 import importlib
 import inspect
 import re
@@ -31,6 +32,9 @@ MODULES = [
     "bikemodels.fmu.description", "bikemodels.fmu.export", "bikemodels.fmu.plant",
     "bikemodels.fmu.resources", "bikemodels.fmu.structural", "bikemodels.fmu.units",
     "bikemodels.fmu.whipple",
+    "bikemodels.whipple.sweep", "bikemodels.whipple.sweep_plot", "bikemodels.whipple.cli_sweep",
+    "bikemodels.whipple.cli_optimize", "bikemodels.dask_runner", "bikemodels.cli",
+    "bikemodels.cli_output",
 ]
 SECTION = re.compile(r"^(Parameters|Returns)\n-{3,}$", re.MULTILINE)
 

@@ -38,6 +38,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``bikemodels`` parser with every subcommand registered (also what
+    the docs' CLI reference renders).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Its errors are one line on stderr and exit code 2.
+    """
     from .whipple import cli as whipple_cli
     from .tyre import cli as tyre_cli
     from .whipple import cli_optimize, cli_sweep
@@ -73,6 +81,20 @@ def _plain(text):
 
 
 def main(argv=None) -> int:
+    """Run the ``bikemodels`` command.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code: the subcommand's (0 success, 1 a result with
+        failures), or 2 for bad input, with one line on stderr naming the
+        option or file. Warnings are one line each on stderr, once.
+    """
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
     if extra:  # named by the subcommand that refused them

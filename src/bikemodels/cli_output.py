@@ -14,8 +14,23 @@ from .errors import BikemodelsError
 
 
 def write_result(text: str, made=()) -> None:
-    """``text`` on stdout, flushed; on failure the files ``made`` are removed
-    and a BikemodelsError says why (the CLI's exit 2)."""
+    """Write a command's text result on stdout, flushed; on failure remove the
+    files the command made, so that it leaves nothing behind.
+
+    Parameters
+    ----------
+    text : str
+        The result as printed.
+    made : iterable of path-like, optional
+        Files the command wrote before (its figure), removed if stdout
+        refuses the text.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        When stdout refuses the text (a full disk, a closed pipe); the CLI
+        exits 2.
+    """
     try:
         sys.stdout.write(text)
         sys.stdout.flush()

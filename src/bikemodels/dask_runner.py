@@ -46,7 +46,20 @@ class RunOutcome:
 
 
 def check_cluster_options(workers, scheduler) -> None:
-    """Refuse a bad ``workers``/``scheduler`` pair with the CLI's option names."""
+    """Refuse a bad ``workers``/``scheduler`` pair with the CLI's option names.
+
+    Parameters
+    ----------
+    workers : int or None
+        Local worker processes, 1 to MAX_WORKERS.
+    scheduler : str or None
+        A scheduler's address (``tcp://HOST:PORT``); not with ``workers``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming ``--workers`` or ``--scheduler``: both given, or one not valid.
+    """
     if workers is not None and scheduler is not None:
         raise BikemodelsError("give --workers or --scheduler, not both")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
@@ -66,6 +79,35 @@ def run_tasks(task, arguments, *, workers=None, scheduler=None, retries=3, progr
     or an instance of a module-level class the workers can import).
     ``progress(done, total)`` is called as tasks finish. ``connect_timeout``:
     how long to try reaching ``scheduler`` before giving up.
+
+    Parameters
+    ----------
+    task : callable
+        What each task runs.
+    arguments : iterable of sequence
+        The arguments of each task.
+    workers : int, optional
+        Local Dask workers, single-threaded processes (None: in this process
+        unless ``scheduler``).
+    scheduler : str, optional
+        Address of a running Dask scheduler.
+    retries : int, optional
+        Times a task that raises is retried on Dask, 0 to 100.
+    progress : callable, optional
+        ``progress(done, total)``, called as tasks finish.
+    connect_timeout : str, optional
+        Dask's time-out for reaching ``scheduler`` (e.g. ``"5s"``).
+
+    Returns
+    -------
+    RunOutcome
+        Every result that came back, by index; the failures apart.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming ``--workers``, ``--scheduler`` or ``retries`` when not valid,
+        when Dask is not installed, or when the scheduler cannot be reached.
     """
     check_cluster_options(workers, scheduler)
     if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= 100:

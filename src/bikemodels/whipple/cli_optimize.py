@@ -14,6 +14,19 @@ from ..errors import BikemodelsError
 
 
 def add_parser(subparsers):
+    """Register the ``optimize`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``optimize`` parser.
+    """
     parser = subparsers.add_parser(
         "optimize", help="optimise parameters for self-stability (IPOPT via CasADi)",
         description=__doc__.splitlines()[0])
@@ -56,6 +69,23 @@ def _table(res):
 
 
 def run(args) -> int:
+    """Run ``bikemodels optimize`` on parsed arguments: the parameters that optimise the objective under the constraints (IPOPT), printed as a table or json.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``optimize`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0 converged; 1 infeasible or failed (the result is still printed).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line; nothing is left half-written (``bikemodels.cli.main`` prints it as one line, exit 2).
+    """
     from ..cli_output import write_result
     from .optimize import optimize
     from .parameters import WhippleParameters

@@ -14,6 +14,19 @@ from ..errors import BikemodelsError
 
 
 def add_parser(subparsers):
+    """Register the ``sweep`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``sweep`` parser.
+    """
     parser = subparsers.add_parser(
         "sweep", help="weave/capsize speeds and stable ranges over a parameter grid",
         description=__doc__.splitlines()[0])
@@ -33,6 +46,23 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
+    """Run ``bikemodels sweep`` on parsed arguments: weave and capsize speeds [m/s] and the self-stable range over a parameter grid, in this process or on Dask, the figure with ``--plot``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``sweep`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0, or 1 if rows failed after retries (NaN in the table).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line; nothing is left half-written (``bikemodels.cli.main`` prints it as one line, exit 2).
+    """
     import numpy as np
 
     from .cli import parse_speeds

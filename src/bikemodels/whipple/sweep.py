@@ -51,10 +51,29 @@ RESULT_COLUMNS = ["weave_speed", "capsize_speed", "stable_low", "stable_high", "
 
 @dataclass
 class SweepResult:
-    """``frame``: one row per grid point (varied parameters, then
-    RESULT_COLUMNS); ``speeds``: the speed grid; ``axes``: name -> values;
-    ``failed``: row ranges of chunks that failed even after their retries
-    (NaN there; every other row is complete)."""
+    """What a sweep returns.
+
+    Attributes
+    ----------
+    frame : pandas.DataFrame
+        One row per grid point: the varied parameters (SI units), then
+        RESULT_COLUMNS: weave and capsize speeds [m/s] (Meijaard 2007; NaN
+        where none lies in the speed range), the widest self-stable range
+        (stable_low, stable_high, stable_width [m/s]), every stable range as
+        ``lo:hi;...`` and the largest real part of the eigenvalues over the
+        speeds, max_real [1/s].
+    speeds : numpy.ndarray
+        The speed grid [m/s].
+    axes : dict
+        Parameter name -> its values, in grid order.
+    seconds : float
+        Wall time of the sweep [s].
+    where : str
+        How it ran (in this process, a local cluster, a scheduler).
+    failed : list of (int, int, str)
+        (first row, end row, reason) of the chunks that failed even after
+        their retries (NaN there; every other row is complete).
+    """
 
     frame: pd.DataFrame
     speeds: np.ndarray
@@ -64,19 +83,56 @@ class SweepResult:
     failed: list = dataclasses.field(default_factory=list)  # (first row, end row, reason): NaN rows
 
     def to_dict(self):
+        """The result as plain JSON data: the axes, the speed grid as
+        [first, last, count] [m/s] and the rows (``bikemodels sweep --format
+        json``).
+
+        Returns
+        -------
+        dict
+        """
         rows = json.loads(self.frame.to_json(orient="records"))
         return {"axes": {k: [float(x) for x in v] for k, v in self.axes.items()},
                 "speeds": [float(self.speeds[0]), float(self.speeds[-1]), len(self.speeds)],
                 "rows": rows}
 
     def grid(self, column):
-        """``column`` reshaped to the grid (axes in order)."""
+        """One result column reshaped to the grid.
+
+        Parameters
+        ----------
+        column : str
+            A numeric column of ``frame`` (e.g. ``"weave_speed"``).
+
+        Returns
+        -------
+        numpy.ndarray
+            Of shape (len of each axis, in ``axes``' order).
+        """
         shape = tuple(len(v) for v in self.axes.values())
         return self.frame[column].to_numpy(dtype=float).reshape(shape)
 
 
 def evaluate_chunk(base_values: dict, names: list, points: np.ndarray, speeds: np.ndarray):
-    """Results (len(points), len(RESULT_COLUMNS)) for one chunk; also what a Dask worker runs."""
+    """The results of one chunk of grid points; also what a Dask worker runs.
+
+    Parameters
+    ----------
+    base_values : dict
+        The parameters not varied (``WhippleParameters.to_dict``).
+    names : list of str
+        The varied parameters.
+    points : numpy.ndarray
+        The chunk's grid points, shape (n, len(names)), SI units.
+    speeds : numpy.ndarray
+        The speed grid [m/s], increasing.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, len(RESULT_COLUMNS)), object dtype, columns as
+        :class:`SweepResult`'s frame.
+    """
     base = WhippleParameters.from_dict(base_values)
     v_lo, v_hi = float(speeds[0]), float(speeds[-1])
     out = np.full((len(points), len(RESULT_COLUMNS)), np.nan, dtype=object)
@@ -118,6 +174,40 @@ def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
     ``task``: what each chunk runs, with :func:`evaluate_chunk`'s arguments
     and result (the default); on Dask it must be picklable and importable
     by the workers, e.g. a wrapper that instruments or faults the chunks.
+
+    Parameters
+    ----------
+    vary : dict or list of str
+        Parameter name -> values, or ``NAME=LO:HI:N`` strings (SI units).
+    speeds : array_like, optional
+        Speeds [m/s]: at least two, increasing, finite, from 0, at most
+        MAX_SPEEDS of them up to MAX_SPEED (default 0 to 10 m/s, 201).
+    parameters : WhippleParameters, optional
+        The parameters not varied (default the benchmark bicycle).
+    workers : int, optional
+        Local Dask workers (None: in this process).
+    scheduler : str, optional
+        Address of a running Dask scheduler.
+    chunk : int, optional
+        Grid points per task, 1 to MAX_CHUNK.
+    retries : int, optional
+        Times a chunk that raises is retried, 0 to 100.
+    progress : callable, optional
+        ``progress(done, total)``, called as chunks finish.
+    task : callable, optional
+        What each chunk runs (default :func:`evaluate_chunk`).
+
+    Returns
+    -------
+    SweepResult
+        One row per grid point; failed chunks are NaN rows in ``failed``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming what is not valid: a ``vary`` entry, ``speeds``, ``chunk``,
+        ``retries``, ``workers`` or ``scheduler``, or a sweep of more than
+        MAX_EVALUATIONS eigenvalue problems (before anything runs).
     """
     base = WhippleParameters.benchmark() if parameters is None else parameters
     axes = parse_axes(vary, base)

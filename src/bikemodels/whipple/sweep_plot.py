@@ -8,13 +8,49 @@ from ..figures import check_figure_path, save_figure
 
 
 def check_plot_path(path, axes):
+    """Refuse a sweep figure that cannot be drawn, before the sweep runs.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The figure file asked for.
+    axes : dict
+        The sweep's axes (name -> values): one or two, of two values or more.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        For an unusable path or format, or axes the figure cannot show.
+    """
     check_figure_path(path)
     if not 1 <= len(axes) <= 2 or any(len(v) < 2 for v in axes.values()):
         raise BikemodelsError("--plot needs one or two varied parameters with at least two values each")
 
 
 def plot_sweep(result, path, title=None):
-    """Weave speed, capsize speed and widest stable range over the grid."""
+    """Write the figure of a sweep: weave speed, capsize speed and the widest
+    self-stable range [m/s] over the grid (lines for one varied parameter,
+    filled contours for two).
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep.
+    path : str or os.PathLike
+        The figure file; its extension gives the format.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (whole or not at all).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        As :func:`check_plot_path`.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
