@@ -10,7 +10,7 @@ import pytest
 from bikemodels.errors import BikemodelsError, ParameterError
 from bikemodels.whipple import Whipple, recovery
 from bikemodels.whipple.model import ROLL_LIMIT
-from bikemodels.whipple.recovery_map import classify, kicked_run, scan_sign
+from bikemodels.whipple.recovery_map import classify, kick_outcome, kicked_run, scan_sign
 from bikemodels.whipple.recovery_thresholds import FALL_ROLL
 
 from tests.oracles import published
@@ -176,3 +176,15 @@ def test_a_two_worker_dask_cluster_gives_the_same_map(benchmark_map):
                        tolerance=TOLERANCE, workers=2)
     assert on_dask.where == "local cluster of 2 workers" and not on_dask.failed
     assert on_dask.frame.equals(benchmark_map.frame)
+
+
+def test_a_kick_with_no_start_state_is_a_failure_not_a_crash():
+    """A 5 m barrel roller rolled 0.7 rad would touch the road 3 m to the
+    side: the start pose has no contact solution. That kick is a named
+    failure, and the map over it still comes back."""
+    bike = Whipple().with_crowns(rear=5.0)
+    outcome = kick_outcome(bike, 6.0, "roll", 0.7)
+    assert not outcome.recovered and outcome.reason.startswith("no start state")
+    assert kick_outcome(bike, 6.0, "roll", 0.3).reason.startswith("fell")
+    result = scan_sign(bike, 6.0, "roll", -1, 1.33, 0.01)
+    assert result.recovered == 0.0 and result.first_failing <= 0.01

@@ -94,10 +94,11 @@ def _table(result, source):
         ranges = result.stable_ranges[(rear, front)]
         top = rows["speed"].max()
         text = "; ".join(f"{lo:.4g}-{hi:.4g}" + ("+" if hi >= top else "")
-                         for lo, hi in ranges) or "none in range"
+                         for lo, hi in ranges)
+        text = f"{text} m/s" if text else "none in range"
         lines += ["", f"rear crown {rear:g} m, front crown {front:g} m; linear self-stable: "
-                      f"{text} m/s" + (" (+: to the last speed of the map)" if "+" in text
-                                       else ""),
+                      f"{text}" + (" (+: to the last speed of the map)" if "+" in text
+                                   else ""),
                   f"{'v [m/s]':>8} {'stable':>6} {'max Re':>8} {'+kick':>10} {'fails at':>10} "
                   f"{'-kick':>10} {'fails at':>10}  gaps  first failure (+)"]
         for _, r in rows.iterrows():

@@ -54,6 +54,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import BikemodelsError, ParameterError
+from .._native.whipple_toroidal import NativeModelError
 from .model import Whipple
 from .parameters import WhippleParameters
 from .recovery_thresholds import (ATOL, COARSE_STEPS, DEFAULT_HORIZON, DEFAULT_MAX_KICK,
@@ -137,6 +138,40 @@ class SignResult:
     simulations: int
 
 
+def kick_outcome(bike: Whipple, speed: float, kind: str, kick: float,
+                 horizon: float = DEFAULT_HORIZON, rtol: float = RTOL,
+                 method: str = "native") -> Outcome:
+    """Recovered or not, and why, for one signed kick.
+
+    Parameters
+    ----------
+    bike : Whipple
+    speed : float
+        Forward speed [m/s].
+    kind : {'roll', 'roll-rate', 'steer-rate'}
+    kick : float
+        Signed kick [rad or rad/s].
+    horizon, rtol, method
+        As for :func:`kicked_run` (atol follows rtol).
+
+    Returns
+    -------
+    Outcome
+        :func:`classify`'s verdict; a run whose equations turn singular on the
+        way down (seen at 0.2 m/s: roll 1.36 rad, steer 0.98 rad) ends with a
+        'solver stopped' termination, a fall. A kicked start pose with no
+        contact solution is not recovered either, its reason starting "no
+        start state" (a 5 m barrel roller rolled 0.63 rad would touch the road
+        3 m to the side).
+    """
+    try:
+        run = kicked_run(bike, speed, kind, kick, horizon=horizon, rtol=rtol,
+                         atol=rtol * ATOL / RTOL, method=method)
+    except NativeModelError as exc:
+        return Outcome(False, f"no start state: {exc}")
+    return classify(run, horizon)
+
+
 def scan_sign(bike: Whipple, speed: float, kind: str, sign: int, max_kick: float,
               tolerance: float, horizon: float = DEFAULT_HORIZON, rtol: float = RTOL,
               method: str = "native") -> SignResult:
@@ -146,12 +181,7 @@ def scan_sign(bike: Whipple, speed: float, kind: str, sign: int, max_kick: float
     def outcome(kick):
         nonlocal count
         count += 1
-        # a run whose equations turn singular on the way down (seen at 0.2 m/s:
-        # roll 1.36 rad, steer 0.98 rad) ends with a 'solver stopped'
-        # termination: classify counts it as a fall
-        run = kicked_run(bike, speed, kind, sign * kick, horizon=horizon, rtol=rtol,
-                         atol=rtol * ATOL / RTOL, method=method)
-        return classify(run, horizon)
+        return kick_outcome(bike, speed, kind, sign * kick, horizon, rtol, method)
 
     kicks = max_kick * np.arange(1, COARSE_STEPS + 1) / COARSE_STEPS
     results = [outcome(k) for k in kicks]
