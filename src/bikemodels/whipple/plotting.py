@@ -104,13 +104,38 @@ MODE_STYLES = {"weave": "-", "capsize": "--", "caster": ":", "other": "-."}
 
 
 def plot_real_parts(results, labels, path, title=None):
-    """Real parts of the eigenvalues of several ``StabilityResult`` (one per
-    crown pair, ``labels``) overlaid against speed, as the crowned-wheel
-    paper's figure 1: one colour per result, one line style per mode (weave
-    solid, capsize dashed, caster dotted), each weave speed (circle) and
-    capsize speed (square) marked on the zero line. The vertical range
-    covers the weave and capsize real parts (the fast caster root may run
-    below it). Written whole or not at all; returns ``path`` as a Path."""
+    """Write the real parts of the eigenvalues [1/s] of several stability
+    results overlaid against speed [m/s], as the crowned-wheel paper's
+    figure 1.
+
+    One colour per result, one line style per mode (weave solid, capsize
+    dashed, caster dotted), each weave speed (circle) and capsize speed
+    (square) marked on the zero line. The vertical range covers the weave
+    and capsize real parts (the fast caster root may run below it). The
+    file is written whole or not at all.
+
+    Parameters
+    ----------
+    results : sequence of ~bikemodels.whipple.stability.StabilityResult
+        One per crown pair.
+    labels : sequence of str
+        The legend entry of each result, in the same order.
+    path : str or os.PathLike
+        The figure file; the format follows its extension (.png, .pdf, .svg).
+    title : str, optional
+        The axes' title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming ``path``: an unsupported extension, a missing or unwritable
+        folder, or a path that is not a regular file.
+    """
     path = check_plot_path(path)
     from matplotlib.figure import Figure
 

@@ -69,18 +69,38 @@ _EPS = np.finfo(float).eps
 
 
 def eigenvalues(M, C1, K0, K2, g, speeds, vectors=False):
-    """Eigenvalues (and eigenvectors) at each speed, computed natively.
+    """Eigenvalues (and eigenvectors) of the linearised bicycle at each speed,
+    computed natively.
 
-    Returns ``eigenvalues`` complex ``(n, 4)``, sorted per speed by real part
-    descending then imaginary part descending, and with ``vectors=True``
-    also ``eigenvectors`` complex ``(n, 4, 4)`` whose column ``j`` belongs
-    to eigenvalue ``j``: state order ``[phi, delta, phidot, deltadot]``,
-    unit Euclidean norm, largest-modulus component real and positive. A
-    scalar ``speeds`` gives ``(4,)`` and ``(4, 4)``.
+    Parameters
+    ----------
+    M, C1, K0, K2 : (2, 2) array_like
+        The Meijaard et al. (2007) matrices of
+        ``M q'' + v C1 q' + (g K0 + v^2 K2) q = f`` (kg m^2, kg m, kg m, kg),
+        ``q = [phi, delta]``; ``M`` symmetric positive definite.
+    g : float
+        Gravitational acceleration [m/s^2].
+    speeds : float or (n,) array_like
+        Forward speeds [m/s].
+    vectors : bool, optional
+        Also return the eigenvectors (default False).
 
-    Raises ``ParameterError`` (a ``ValueError``) naming the argument for
-    wrong shapes, NaN/inf, or an ``M`` that is not symmetric positive
-    definite.
+    Returns
+    -------
+    eigenvalues : numpy.ndarray
+        Complex, ``(n, 4)`` [1/s], sorted per speed by real part descending
+        then imaginary part descending; ``(4,)`` for a scalar ``speeds``.
+    eigenvectors : numpy.ndarray
+        Only with ``vectors=True``: complex ``(n, 4, 4)`` (``(4, 4)`` for a
+        scalar ``speeds``) whose column ``j`` belongs to eigenvalue ``j``:
+        state order ``[phi, delta, phidot, deltadot]``, unit Euclidean norm,
+        largest-modulus component real and positive.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        (a ``ValueError``) Naming the argument: wrong shapes, NaN/inf, or an
+        ``M`` that is not symmetric positive definite.
     """
     return _eigen.eigenvalues(M, C1, K0, K2, g, speeds, vectors)
 
@@ -89,7 +109,28 @@ def state_matrix(M, C1, K0, K2, g, speed):
     """First-order system matrix ``A`` with ``x' = A x``,
     ``x = [phi, delta, phidot, deltadot]``.
 
-    ``speed`` scalar gives ``(4, 4)``; a 1-D array gives ``(n, 4, 4)``.
+    Parameters
+    ----------
+    M, C1, K0, K2 : (2, 2) array_like
+        The Meijaard et al. (2007) matrices (kg m^2, kg m, kg m, kg); ``M``
+        symmetric positive definite.
+    g : float
+        Gravitational acceleration [m/s^2].
+    speed : float or (n,) array_like
+        Forward speed(s) [m/s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``A = [[0, I], [-M^-1 (g K0 + v^2 K2), -M^-1 v C1]]`` (the lower
+        blocks in 1/s^2 and 1/s), ``(4, 4)`` for a scalar ``speed``,
+        ``(n, 4, 4)`` for a 1-D array.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the argument: wrong shapes, NaN/inf, or an ``M`` that is not
+        symmetric positive definite.
     """
     M, C1, K0, K2, g = _eigen.check_model(M, C1, K0, K2, g)
     v, scalar = _eigen.check_speeds(speed, "speed")
@@ -199,11 +240,28 @@ def _label_segment(ev, seg, labels, weave):
 def label_modes(eigenvalues, speeds=None):
     """Mode label per root: 'weave', 'capsize', 'caster' or 'other'.
 
-    ``eigenvalues`` is ``(n, 4)`` as returned by :func:`eigenvalues`, rows
-    ordered along increasing (or decreasing) speed; the rule is in the
-    module docstring. Pass the ``speeds`` when the path may include
-    negative speeds (they are labelled apart from the non-negative ones).
-    Returns a string array of the same shape.
+    The rule is in the module docstring.
+
+    Parameters
+    ----------
+    eigenvalues : (n, 4) array_like
+        Complex eigenvalues [1/s] as returned by :func:`eigenvalues`, rows
+        ordered along increasing (or decreasing) speed.
+    speeds : (n,) array_like, optional
+        The speeds of the rows [m/s]; pass them when the path may include
+        negative speeds (they are labelled apart from the non-negative
+        ones). Default: all rows labelled as one path.
+
+    Returns
+    -------
+    numpy.ndarray
+        String array of the shape of ``eigenvalues``.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``eigenvalues`` (not of shape ``(n, 4)``) or ``speeds`` (not
+        finite, not 1-D, or not one per row).
     """
     ev = np.asarray(eigenvalues)
     if ev.ndim != 2 or ev.shape[1] != 4:
@@ -300,8 +358,20 @@ class StabilityResult:
         return float(self.speeds[0]), float(self.speeds[-1])
 
     def mode_values(self, mode):
-        """Complex eigenvalues of ``mode`` as ``(n, k)`` (NaN where absent);
-        k = 2 for weave (weave_1, weave_2) and 'other', else 1."""
+        """The eigenvalues of one mode at every listed speed.
+
+        Parameters
+        ----------
+        mode : str
+            'weave', 'capsize', 'caster' or 'other'.
+
+        Returns
+        -------
+        numpy.ndarray
+            Complex ``(n, k)`` [1/s], one row per speed of ``speeds``, NaN
+            where the mode is absent; k = 2 for 'weave' (weave_1, weave_2)
+            and 'other', else 1.
+        """
         k = 2 if mode in ("weave", "other") else 1
         out = np.full((len(self.speeds), k), np.nan + 0j)
         for i in range(len(self.speeds)):
