@@ -42,6 +42,19 @@ examples:
 
 
 def add_parser(subparsers):
+    """Register the ``stability`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``stability`` parser.
+    """
     parser = subparsers.add_parser(
         "stability", help="linear stability of the Whipple bicycle with crowned tyres",
         description=DESCRIPTION, epilog=EPILOG,
@@ -87,10 +100,30 @@ def add_parser(subparsers):
 
 
 def parse_speeds(text: str):
-    """'START:STOP:STEP' -> (listed speeds, STOP).
+    """The speeds of a ``--speeds`` value 'START:STOP:STEP'.
 
     START, START+STEP, ... while <= STOP; START = STOP gives that one speed.
-    Bounds: |speed| <= stability.MAX_SPEED, at most stability.MAX_SPEEDS.
+
+    Parameters
+    ----------
+    text : str
+        'START:STOP:STEP', three numbers [m/s] with START <= STOP, STEP > 0
+        and |speed| <= stability.MAX_SPEED.
+
+    Returns
+    -------
+    speeds : numpy.ndarray
+        The listed speeds [m/s] (the last one never past STOP).
+    stop : float
+        STOP [m/s], where the scan for critical speeds ends (it need not be
+        on the listing grid).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming ``--speeds``: not three numbers, not finite, START > STOP,
+        STEP <= 0, a speed beyond stability.MAX_SPEED, or more than
+        stability.MAX_SPEEDS speeds.
     """
     import numpy as np
 
@@ -117,7 +150,25 @@ def parse_speeds(text: str):
 
 
 def crown_list(text: str):
-    """'M[,M...]' -> [float, ...]: crown radii [m] (range checked with the parameters)."""
+    """The crown radii of a ``--rear-crown`` or ``--front-crown`` value (argparse's ``type``).
+
+    Parameters
+    ----------
+    text : str
+        'M[,M...]': comma-separated crown radii [m]; their range is checked
+        with the parameters (:func:`with_crown`), not here.
+
+    Returns
+    -------
+    list of float
+        The radii [m], in the order given.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        An item that is not a number, or more than :data:`MAX_CROWNS` radii
+        (argparse reports it as the option's error, exit 2).
+    """
     values = []
     for item in text.split(","):
         try:
@@ -135,15 +186,55 @@ MAX_CROWNS = 20
 
 
 def crown_pairs(params, rear, front):
-    """[(rcR, rcF), ...]: every pair of the --rear-crown and --front-crown lists
-    (None: the parameters' own value)."""
+    """Every pair of the --rear-crown and --front-crown lists.
+
+    Parameters
+    ----------
+    params : ~bikemodels.whipple.parameters.WhippleParameters
+        Whose own rcR, rcF stand in for a list not given.
+    rear, front : list of float or None
+        The rear and front crown radii [m] (:func:`crown_list`); None: the
+        parameters' own value.
+
+    Returns
+    -------
+    list of tuple
+        [(rcR, rcF), ...] [m], every rear radius with every front one,
+        rear-major.
+    """
     rears = rear if rear is not None else [params.rcR]
     fronts = front if front is not None else [params.rcF]
     return [(r, f) for r in rears for f in fronts]
 
 
 def with_crown(params, option, name, value, strict=False):
-    """``params`` with ``name`` = ``value``; a bad value told as the option's."""
+    """``params`` with one crown radius set, a bad value told as the option's.
+
+    Parameters
+    ----------
+    params : ~bikemodels.whipple.parameters.WhippleParameters
+        The parameters to change (left unchanged).
+    option : str
+        The option that gave the value ('--rear-crown', '--front-crown'),
+        for the message.
+    name : str
+        The parameter: 'rcR' or 'rcF'.
+    value : float
+        The crown radius [m].
+    strict : bool, optional
+        Refuse inertias that break the triangle inequality (``--strict-inertia``).
+
+    Returns
+    -------
+    ~bikemodels.whipple.parameters.WhippleParameters
+        The new set.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``name``, the message starting with the option and the value:
+        a radius outside its physical range.
+    """
     try:
         return params.replace(**{name: value}, strict_inertia=strict)
     except ParameterError as exc:
@@ -166,7 +257,27 @@ def _base_parameters(args):
 
 
 def crowned_sets(args, params, strict=False):
-    """[(params with one crown pair), ...] for the --rear-crown x --front-crown lists."""
+    """One parameter set per crown pair of the --rear-crown x --front-crown lists.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``rear_crown`` and ``front_crown`` (lists of radii [m] or None).
+    params : ~bikemodels.whipple.parameters.WhippleParameters
+        The base set; a list not given keeps its crown radius.
+    strict : bool, optional
+        Refuse inertias that break the triangle inequality (``--strict-inertia``).
+
+    Returns
+    -------
+    list of ~bikemodels.whipple.parameters.WhippleParameters
+        In the order of :func:`crown_pairs`.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming rcR or rcF and the option: a radius outside its physical range.
+    """
     sets = []
     for rear, front in crown_pairs(params, args.rear_crown, args.front_crown):
         one = params
@@ -298,6 +409,27 @@ def _several_crowns(sections, sets, fmt):
 
 
 def run(args) -> int:
+    """Run ``bikemodels stability`` on parsed arguments: weave and capsize
+    speeds [m/s], self-stable ranges and eigenvalues [1/s] per crown pair,
+    on stdout in ``--format``, the figure with ``--plot``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``stability`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code, 0.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line (``--plot`` is
+        checked before anything is computed); ``bikemodels.cli.main`` prints
+        it as one line, exit 2.
+    """
     from . import stability
     from .model import Whipple
     from .plotting import check_plot_path, plot_eigenvalues, plot_real_parts

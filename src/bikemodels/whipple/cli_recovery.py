@@ -1,6 +1,6 @@
 """``bikemodels recovery``: the largest kick a riderless bicycle recovers from,
 over speed and crown radius (nonlinear simulations; see
-:mod:`bikemodels.whipple.recovery`)."""
+:mod:`bikemodels.whipple.recovery_map`)."""
 from __future__ import annotations
 
 import argparse
@@ -36,6 +36,19 @@ examples:
 
 
 def add_parser(subparsers):
+    """Register the ``recovery`` command and its options.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``bikemodels`` command's subcommands (``build_parser``); the new
+        parser's ``func`` is set to :func:`run`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``recovery`` parser.
+    """
     parser = subparsers.add_parser(
         "recovery", help="largest kick a riderless bicycle recovers from, over speed "
                          "and crown radius",
@@ -110,6 +123,30 @@ def _table(result, source):
 
 
 def run(args) -> int:
+    """Run ``bikemodels recovery`` on parsed arguments: the recovery map (the
+    largest kick recovered from, rad or rad/s, per crown pair and speed
+    [m/s]) on stdout in ``--format``, the figure with ``--plot``, in this
+    process or on Dask.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of the ``recovery`` parser (see the CLI reference).
+
+    Returns
+    -------
+    int
+        The exit code: 0, or 1 if rows failed after retries (NaN in the
+        table; the first reason on stderr).
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Bad input, naming the option or the file and line (a speed below 0,
+        an empty ``--params``, a bad crown radius, ``--max-kick`` or
+        ``--horizon``; ``--plot`` is checked before anything is computed);
+        ``bikemodels.cli.main`` prints it as one line, exit 2.
+    """
     from ..cli_output import write_result
     from ..errors import ParameterError
     from .cli import crowned_sets, parse_speeds
