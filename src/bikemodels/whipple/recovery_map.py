@@ -9,7 +9,8 @@ once imported.)
     >>> result.frame          # one row per (crown pair, speed)
 
 From upright steady rolling at each speed, the bicycle gets one kick (an
-initial roll angle, or a roll-rate or steer-rate impulse from upright) and
+initial roll angle [rad], or a roll-rate or steer-rate impulse from upright
+[rad/s]) and
 the full nonlinear model (:meth:`Whipple.simulate`, the native Dormand-Prince
 integrator with its terminal events) runs without rider torques until the
 horizon. A run is
@@ -73,7 +74,16 @@ COLUMNS = ["rear_crown", "front_crown", "speed", "linear_stable", "max_real",
 
 @dataclass(frozen=True)
 class Outcome:
-    """One kicked run: recovered or not, and why (``reason``)."""
+    """One kicked run: recovered or not, and why.
+
+    Attributes
+    ----------
+    recovered : bool
+        The run recovered (see :func:`classify`).
+    reason : str
+        'recovered', or why not: 'fell: ...' (the run's termination),
+        'not settled: ...' or 'growing: ...' (with the peak angles [rad]).
+    """
 
     recovered: bool
     reason: str
@@ -82,12 +92,50 @@ class Outcome:
 def kicked_run(bike: Whipple, speed: float, kind: str, kick: float, *,
                horizon: float = DEFAULT_HORIZON, rtol: float = RTOL, atol: float = ATOL,
                t_eval=None, method: str = "native"):
-    """The nonlinear run of one kick (a :class:`Simulation`), as the map runs it.
+    """The nonlinear run of one kick, as the map runs it.
 
-    Output at ``t_eval``; by default at 0 and every 0.05 s over the last
-    two :data:`SETTLE_WINDOW` of the horizon, what :func:`classify` reads.
-    ``method``: :meth:`Whipple.simulate`'s (the compiled Dormand-Prince by
-    default; a ``solve_ivp`` name drives the native right-hand side from scipy).
+    From upright steady rolling at ``speed``, the kick, then
+    :meth:`~bikemodels.whipple.model.Whipple.simulate` without rider torques
+    until ``horizon``, ended early by a fall (roll reaching ±
+    :data:`FALL_ROLL`, or a wheel's normal force reaching zero).
+
+    Parameters
+    ----------
+    bike : ~bikemodels.whipple.model.Whipple
+        The bicycle.
+    speed : float
+        Forward speed of the steady rolling [m/s].
+    kind : str
+        'roll' (an initial roll angle), 'roll-rate' or 'steer-rate' (an
+        impulse from upright): a key of :data:`KICKS`.
+    kick : float
+        The kick, signed [rad for 'roll', rad/s for the rates].
+    horizon : float, optional
+        Length of the run [s]; default :data:`DEFAULT_HORIZON`.
+    rtol : float, optional
+        The integrator's relative tolerance; default :data:`RTOL`.
+    atol : float, optional
+        Its absolute tolerance [state units]; default :data:`ATOL`.
+    t_eval : array_like, optional
+        Output times [s]; by default 0 and every 0.05 s over the last two
+        :data:`SETTLE_WINDOW` of the horizon, what :func:`classify` reads.
+    method : str, optional
+        :meth:`~bikemodels.whipple.model.Whipple.simulate`'s: 'native' (the
+        compiled Dormand-Prince, default); a ``solve_ivp`` name drives the
+        native right-hand side from scipy.
+
+    Returns
+    -------
+    ~bikemodels.whipple.model.Simulation
+        The run; its ``termination`` is None when it lasted the whole horizon.
+
+    Raises
+    ------
+    KeyError
+        ``kind`` is not a key of :data:`KICKS` (:func:`recovery` checks it first).
+    ~bikemodels.errors.ParameterError
+        From :meth:`~bikemodels.whipple.model.Whipple.simulate`: a kick not
+        finite, or an initial roll angle out of range.
     """
     argument, _ = KICKS[kind]
     if t_eval is None:
@@ -109,6 +157,21 @@ def classify(run, horizon: float) -> Outcome:
     :data:`RECOVERED_BAND` and their peak is below that of the window before
     (still shrinking: a slowly growing mode that has not yet left the band
     is not recovered) or below :data:`SETTLED_FLOOR`.
+
+    Parameters
+    ----------
+    run : ~bikemodels.whipple.model.Simulation
+        From :func:`kicked_run`, with output times in both of the last two
+        settle windows.
+    horizon : float
+        The horizon the run was asked for [s].
+
+    Returns
+    -------
+    Outcome
+        Recovered, or not with the reason: 'fell: <termination>' (the run
+        ended early), 'not settled: ...' (the last window's peak above the
+        band) or 'growing: ...' (the peak not shrinking), peaks in rad.
     """
     if run.termination is not None:
         return Outcome(False, f"fell: {run.termination}")
@@ -128,7 +191,23 @@ def classify(run, horizon: float) -> Outcome:
 
 @dataclass(frozen=True)
 class SignResult:
-    """The map's value for one speed and kick sign."""
+    """The map's value for one speed and kick sign (kicks in the kind's unit,
+    rad or rad/s).
+
+    Attributes
+    ----------
+    recovered : float
+        The largest kick (magnitude) up to which every kick recovers.
+    first_failing : float or None
+        A failing kick within the tolerance above it; None: none failed up
+        to the largest kick scanned.
+    failure : str
+        Why that kick failed (the :class:`Outcome` reason; "" when none failed).
+    gaps : bool
+        A coarse kick above the first failure recovered again.
+    simulations : int
+        The runs made.
+    """
 
     recovered: float            # largest kick (magnitude) up to which every kick recovers
     first_failing: float | None  # a failing kick within the tolerance above it; None: none up to max
@@ -140,7 +219,43 @@ class SignResult:
 def scan_sign(bike: Whipple, speed: float, kind: str, sign: int, max_kick: float,
               tolerance: float, horizon: float = DEFAULT_HORIZON, rtol: float = RTOL,
               method: str = "native") -> SignResult:
-    """Coarse scan of :data:`COARSE_STEPS` kicks up to ``max_kick``, then bisection."""
+    """The largest kick of one sign recovered from at one speed: a coarse scan
+    of :data:`COARSE_STEPS` kicks up to ``max_kick``, then bisection.
+
+    Every coarse kick (evenly spaced, ``max_kick / COARSE_STEPS`` apart) is
+    run, so kicks that recover again above the first failure (gaps) are
+    seen; then the interval between the last recovered and the first
+    failing coarse kick is bisected down to ``tolerance``. A run whose
+    equations turn singular ends with a 'solver stopped' termination and
+    counts as a fall.
+
+    Parameters
+    ----------
+    bike : ~bikemodels.whipple.model.Whipple
+        The bicycle.
+    speed : float
+        Forward speed [m/s].
+    kind : str
+        'roll', 'roll-rate' or 'steer-rate' (a key of :data:`KICKS`).
+    sign : int
+        +1 or -1: the direction of every kick.
+    max_kick : float
+        The largest kick scanned (magnitude) [rad or rad/s].
+    tolerance : float
+        The bisection's final interval [rad or rad/s].
+    horizon : float, optional
+        Length of each run [s]; default :data:`DEFAULT_HORIZON`.
+    rtol : float, optional
+        The integrator's relative tolerance (the absolute one scaled with it,
+        ``rtol * ATOL / RTOL``); default :data:`RTOL`.
+    method : str, optional
+        The integrator, as :func:`kicked_run`'s.
+
+    Returns
+    -------
+    SignResult
+        The value, the first failing kick and why, gaps, the runs made.
+    """
     count = 0
 
     def outcome(kick):
@@ -174,7 +289,40 @@ def scan_sign(bike: Whipple, speed: float, kind: str, sign: int, max_kick: float
 def recover_at(parameter_values: dict, speed: float, kind: str, max_kick: float,
                tolerance: float, horizon: float, rtol: float, method: str = "native") -> dict:
     """One row of the map (both kick signs) for one parameter set and speed;
-    what each thread or Dask task runs (picklable by reference)."""
+    what each thread or Dask task runs (picklable by reference).
+
+    Parameters
+    ----------
+    parameter_values : dict
+        The bicycle, as ``WhippleParameters.to_dict()`` (SI units).
+    speed : float
+        Forward speed [m/s].
+    kind : str
+        'roll', 'roll-rate' or 'steer-rate' (a key of :data:`KICKS`).
+    max_kick : float
+        The largest kick scanned [rad or rad/s].
+    tolerance : float
+        The bisection tolerance [rad or rad/s].
+    horizon : float
+        Length of each run [s].
+    rtol : float
+        The integrator's relative tolerance.
+    method : str, optional
+        The integrator, as :func:`kicked_run`'s.
+
+    Returns
+    -------
+    dict
+        The map's columns from ``recovered`` on (:data:`COLUMNS`):
+        ``recovered`` the smaller of the two signs' values, then per sign
+        (``_positive``, ``_negative``) the value, the first failing kick
+        (None: none), its failure and gaps, and the runs made.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        ``parameter_values`` not a valid parameter set.
+    """
     bike = Whipple(WhippleParameters.from_dict(parameter_values))
     plus, minus = (scan_sign(bike, speed, kind, s, max_kick, tolerance, horizon, rtol, method)
                    for s in (+1, -1))
@@ -189,12 +337,36 @@ def recover_at(parameter_values: dict, speed: float, kind: str, max_kick: float,
 
 @dataclass
 class RecoveryMap:
-    """``frame``: one row per (crown pair, speed), columns :data:`COLUMNS`
-    (kicks in ``unit``; ``max_real`` [1/s] the least-damped linear
-    eigenvalue's real part; ``first_failing_*`` NaN where no kick up to
-    ``max_kick`` failed); ``stable_ranges``: {(rcR, rcF): [(lo, hi), ...]}
-    of the linear analysis [m/s]; ``failed``: (row, reason) of rows whose
-    task failed even after its retries (NaN there)."""
+    """A recovery map, as :func:`recovery` returns it.
+
+    Attributes
+    ----------
+    frame : pandas.DataFrame
+        One row per (crown pair, speed), columns :data:`COLUMNS`: crown
+        radii [m], speed [m/s], kicks in ``unit``; ``max_real`` [1/s] the
+        least-damped linear eigenvalue's real part; ``first_failing_*`` NaN
+        where no kick up to ``max_kick`` failed.
+    kind : str
+        The kick: 'roll', 'roll-rate' or 'steer-rate'.
+    unit : str
+        The kicks' unit: 'rad' or 'rad/s'.
+    max_kick : float
+        The largest kick scanned [unit].
+    tolerance : float
+        The bisection tolerance [unit].
+    horizon : float
+        Length of each run [s].
+    stable_ranges : dict
+        {(rcR, rcF): [(lo, hi), ...]}: the self-stable speed ranges of the
+        linear analysis [m/s] over the map's speeds.
+    seconds : float
+        Wall time of the simulations [s].
+    where : str
+        Where they ran (threads in this process, or the Dask cluster).
+    failed : list
+        (row, reason) of rows whose task failed even after its retries (NaN
+        there).
+    """
 
     frame: pd.DataFrame
     kind: str
@@ -209,10 +381,20 @@ class RecoveryMap:
 
     @property
     def simulations(self) -> int:
+        """The runs made for the whole map (a failed row counts none)."""
         return int(np.nansum(self.frame["simulations"].to_numpy(dtype=float)))
 
     def to_dict(self):
-        """JSON-ready (NaN as null)."""
+        """The map, JSON-ready (NaN as null).
+
+        Returns
+        -------
+        dict
+            ``kick``, ``unit``, ``max_kick``, ``tolerance``, ``horizon`` [s],
+            ``thresholds`` (:func:`thresholds`), ``stable_ranges`` (one entry
+            per crown pair, [m/s]), ``simulations`` and ``rows`` (the frame's
+            records).
+        """
         import json
 
         return {"kick": self.kind, "unit": self.unit, "max_kick": self.max_kick,
@@ -226,7 +408,14 @@ class RecoveryMap:
 
 
 def thresholds() -> dict:
-    """The classification's constants, named as in this module."""
+    """The classification's constants, named as in this module.
+
+    Returns
+    -------
+    dict
+        ``recovered_band_rad``, ``settle_window_s``, ``settled_floor_rad``,
+        ``fall_roll_rad``, ``coarse_steps``, ``rtol`` and ``atol``.
+    """
     return {"recovered_band_rad": RECOVERED_BAND, "settle_window_s": SETTLE_WINDOW,
             "settled_floor_rad": SETTLED_FLOOR, "fall_roll_rad": FALL_ROLL,
             "coarse_steps": COARSE_STEPS, "rtol": RTOL, "atol": ATOL}
@@ -282,17 +471,68 @@ def recovery(kick: str = "roll-rate", speeds=None, parameters: WhippleParameters
              rtol: float = RTOL, method: str = "native", threads: int | None = None,
              workers: int | None = None, scheduler: str | None = None, retries: int = 3,
              progress=None) -> RecoveryMap:
-    """The recovery map of ``kick`` ('roll' [rad], 'roll-rate' or 'steer-rate'
-    [rad/s]) at ``speeds`` [m/s] (default 0-10 m/s in 0.5 m/s steps), for
-    every pair of ``rear_crowns`` x ``front_crowns`` [m] (default: the
-    parameters' rcR, rcF). See the module docstring for what is recovered.
+    """The recovery map of one kind of kick over speeds and crown pairs.
 
-    ``method``: the integrator, as :meth:`Whipple.simulate`'s (default the
-    compiled Dormand-Prince 5(4); "RK45" is scipy's, on the same native
-    right-hand side: the baseline of bench/bench_recovery.py).
-    ``threads``: in-process threads (default: the machine's cores);
-    ``workers``: a local Dask cluster of that many workers; ``scheduler``: a
-    running Dask scheduler. ``progress(done, total)`` is called as rows finish.
+    Per speed, crown pair and kick sign, the largest kick up to which every
+    kick recovers (:func:`scan_sign`); see the module docstring for what is
+    recovered.
+
+    Parameters
+    ----------
+    kick : str, optional
+        'roll' [rad], 'roll-rate' or 'steer-rate' [rad/s]; default 'roll-rate'.
+    speeds : array_like, optional
+        Forward speeds [m/s], from 0 to ``MAX_SPEED``; default 0-10 m/s in
+        0.5 m/s steps.
+    parameters : ~bikemodels.whipple.parameters.WhippleParameters, optional
+        The bicycle; default the Meijaard et al. (2007) benchmark.
+    rear_crowns : sequence of float, optional
+        Rear tyre crown radii [m]; default the parameters' rcR.
+    front_crowns : sequence of float, optional
+        Front tyre crown radii [m], every one paired with every rear one;
+        default the parameters' rcF.
+    max_kick : float, optional
+        The largest kick scanned [rad or rad/s]; default
+        :data:`DEFAULT_MAX_KICK` of the kind; a roll kick below :data:`FALL_ROLL`.
+    horizon : float, optional
+        Length of each run [s], more than two :data:`SETTLE_WINDOW` and at
+        most 600; default :data:`DEFAULT_HORIZON`.
+    tolerance : float, optional
+        The bisection tolerance [rad or rad/s], positive and below a coarse
+        step (``max_kick / COARSE_STEPS``); default :data:`TOLERANCE_FRACTION`
+        of ``max_kick``.
+    rtol : float, optional
+        The integrator's relative tolerance, in [1e-13, 1e-4]; default :data:`RTOL`.
+    method : str, optional
+        The integrator, as :meth:`~bikemodels.whipple.model.Whipple.simulate`'s
+        (one of :data:`METHODS`; default the compiled Dormand-Prince 5(4);
+        "RK45" is scipy's, on the same native right-hand side: the baseline
+        of bench/bench_recovery.py).
+    threads : int, optional
+        In-process threads, 1 to 256; default the machine's cores.
+    workers : int, optional
+        Run on a local Dask cluster of that many workers instead.
+    scheduler : str, optional
+        Run on a running Dask scheduler (tcp://HOST:PORT) instead.
+    retries : int, optional
+        On Dask, how often a failed row is retried (default 3).
+    progress : callable, optional
+        ``progress(done, total)``, called as rows finish.
+
+    Returns
+    -------
+    RecoveryMap
+        One row per (crown pair, speed), with the linear self-stable ranges.
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``max_kick``, ``tolerance``, ``horizon``, ``rtol``, ``method``,
+        ``threads``, or the parameter (rcR, rcF) of a crown radius out of range.
+    ~bikemodels.errors.BikemodelsError
+        An unknown ``kick``; ``speeds`` empty, not numbers, not finite or
+        outside 0 to ``MAX_SPEED``; more than :data:`MAX_POINTS` map points;
+        both or invalid ``workers`` and ``scheduler``.
     """
     base = WhippleParameters.benchmark() if parameters is None else parameters
     speeds = np.arange(0.0, 10.01, 0.5) if speeds is None else speeds

@@ -11,11 +11,36 @@ check_plot_path = check_figure_path
 
 
 def plot_recovery(result, path, title=None):
-    """Write the figure of a ``RecoveryMap`` (the smaller of the two kick
-    signs per speed). A failing kick that recovers again at a larger kick
-    (a gap) is marked with an open circle; a dashed line marks the largest
-    kick scanned (a curve on it recovered from every kick). Written whole or not at all;
-    returns ``path`` as a Path."""
+    """Write the figure of a recovery map: the recovered kick [rad or rad/s]
+    against speed [m/s], one curve per crown pair (the smaller of the two
+    kick signs per speed), each pair's linear self-stable range shaded in
+    its colour.
+
+    A failing kick that recovers again at a larger kick (a gap) is marked
+    with an open circle; a dashed line marks the largest kick scanned (a
+    curve on it recovered from every kick). The file is written whole or
+    not at all.
+
+    Parameters
+    ----------
+    result : ~bikemodels.whipple.recovery_map.RecoveryMap
+        From :func:`~bikemodels.whipple.recovery_map.recovery`.
+    path : str or os.PathLike
+        The figure file; the format follows its extension (.png, .pdf, .svg).
+    title : str, optional
+        Put before the axes' title (e.g. the parameter source).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        Naming ``path``: an unsupported extension, a missing or unwritable
+        folder, or a path that is not a regular file.
+    """
     path = check_plot_path(path)
     from matplotlib.figure import Figure
 
