@@ -1,42 +1,36 @@
-"""Every public function, class and method of the modules below has a
-numpydoc docstring; one that takes arguments says what it takes or returns
-in a ``Parameters`` or ``Returns`` section (what the API reference renders
-through napoleon). The modules' docstrings were written to this rule; the
-others (whipple.stability, .cli, braking.calibration, .measurement) are
-still to follow it. Modules with no public function or class
-(tyre.grip_surfaces, whipple.stability_limits, _native) are not listed."""
+"""Every public function, class and method of the package has a numpydoc
+docstring; one that takes arguments says what it takes or returns in a
+``Parameters`` or ``Returns`` section (what the API reference renders
+through napoleon).
+
+The modules checked are found by walking the package, so a new module is
+held to the rule without being listed here. Private modules (a dotted part
+starting with ``_``: ``_native``, ``_generated``, ``tyre._checks``) are
+skipped, and so is a module that defines no public function or class (only
+constants, e.g. ``whipple.stability_limits``): it has nothing to check."""
 import importlib
 import inspect
+import pkgutil
 import re
+import types
 
 import pytest
 
-MODULES = [
-    "bikemodels.whipple.model", "bikemodels.whipple.parameters", "bikemodels.whipple.readers",
-    "bikemodels.whipple.design_space", "bikemodels.whipple.hurwitz",
-    "bikemodels.whipple.optimize", "bikemodels.whipple.plotting",
-    "bikemodels.tyre.burckhardt", "bikemodels.tyre.bicycle", "bikemodels.tyre.transient",
-    "bikemodels.tyre.vertical", "bikemodels.tyre.fit", "bikemodels.tyre.native",
-    "bikemodels.linearize", "bikemodels.casadi_functions", "bikemodels.files",
-    "bikemodels.errors", "bikemodels.figures",
-    "bikemodels.braking.road", "bikemodels.braking.riders", "bikemodels.braking.inputs",
-    "bikemodels.braking.limits", "bikemodels.braking.manoeuvre", "bikemodels.braking.signals",
-    "bikemodels.braking.parameters", "bikemodels.braking.model",
-    "bikemodels.braking.sensors", "bikemodels.braking.plant", "bikemodels.braking.cli",
-    "bikemodels.braking.cli_calibrate", "bikemodels.braking.cli_study",
-    "bikemodels.braking.studies", "bikemodels.braking.rider_sample",
-    "bikemodels.braking.study_plot", "bikemodels.braking.plotting",
-    "bikemodels.braking.scipy_baseline", "bikemodels.braking.tolerances",
-    "bikemodels.tyre.tir", "bikemodels.tyre.magic_formula", "bikemodels.tyre.cli",
-    "bikemodels.fmu.binding", "bikemodels.fmu.braking", "bikemodels.fmu.cli",
-    "bikemodels.fmu.description", "bikemodels.fmu.export", "bikemodels.fmu.plant",
-    "bikemodels.fmu.resources", "bikemodels.fmu.structural", "bikemodels.fmu.units",
-    "bikemodels.fmu.whipple",
-    "bikemodels.whipple.sweep", "bikemodels.whipple.sweep_plot", "bikemodels.whipple.cli_sweep",
-    "bikemodels.whipple.cli_optimize", "bikemodels.dask_runner", "bikemodels.cli",
-    "bikemodels.cli_output",
-]
+import bikemodels
+
+# Modules whose docstrings are being written; remove each when done.
+NOT_YET = {
+    "bikemodels.braking.calibration",
+    "bikemodels.braking.measurement",
+}
 SECTION = re.compile(r"^(Parameters|Returns)\n-{3,}$", re.MULTILINE)
+
+
+def _public_module_names():
+    """Dotted names of every module of the package with no private part."""
+    for info in pkgutil.walk_packages(bikemodels.__path__, "bikemodels."):
+        if not any(part.startswith("_") for part in info.name.split(".")):
+            yield info.name
 
 
 def _public(module):
@@ -62,17 +56,90 @@ def _takes_arguments(function):
     return any(p not in ("self", "cls") for p in parameters)
 
 
-@pytest.mark.parametrize("module_name", MODULES)
-def test_every_public_name_says_what_it_takes_and_returns(module_name):
-    module = importlib.import_module(module_name)
-    names = list(_public(module))
-    assert names, f"{module_name} has no public functions or classes"
+def _missing(module):
+    """(names with no docstring, functions taking arguments with no
+    Parameters or Returns section) of ``module``."""
     undocumented, no_sections = [], []
-    for name, obj in names:
+    for name, obj in _public(module):
         doc = inspect.getdoc(obj.fget if isinstance(obj, property) else obj)
         if not doc or not doc.strip():
             undocumented.append(name)
         elif inspect.isfunction(obj) and _takes_arguments(obj) and not SECTION.search(doc):
             no_sections.append(name)
+    return undocumented, no_sections
+
+
+MODULES = [name for name in _public_module_names()
+           if name not in NOT_YET and any(_public(importlib.import_module(name)))]
+
+
+@pytest.mark.parametrize("module_name", MODULES)
+def test_every_public_name_says_what_it_takes_and_returns(module_name):
+    undocumented, no_sections = _missing(importlib.import_module(module_name))
     assert not undocumented, f"{module_name}: no docstring: {undocumented}"
     assert not no_sections, f"{module_name}: no Parameters or Returns section: {no_sections}"
+
+
+def test_the_walk_finds_the_modules_of_every_subpackage():
+    names = set(_public_module_names())
+    for expected in ("bikemodels.cli", "bikemodels.whipple.stability",
+                     "bikemodels.braking.road", "bikemodels.tyre.tir", "bikemodels.fmu.export"):
+        assert expected in MODULES
+    assert "bikemodels.whipple.stability_limits" in names  # constants only: walked, not checked
+    assert "bikemodels.whipple.stability_limits" not in MODULES
+    assert not any(name.split(".")[1].startswith("_") for name in names)
+
+
+def test_every_exclusion_is_a_module_still_to_check():
+    # an exclusion left behind after its module is renamed or removed would hide nothing
+    names = set(_public_module_names())
+    for name in NOT_YET:
+        assert name in names
+        assert any(_public(importlib.import_module(name)))
+
+
+def test_the_check_flags_a_public_function_without_sections():
+    module = types.ModuleType("synthetic")
+    exec('''
+def bare(x):
+    """Twice x."""
+
+def undocumented(x):
+    pass
+
+def sectioned(x):
+    """Twice x.
+
+    Parameters
+    ----------
+    x : float
+        A length [m].
+    """
+
+def returns_only():
+    """Two.
+
+    Returns
+    -------
+    float
+    """
+
+def no_arguments():
+    """Two."""
+
+def _private(x):
+    pass
+
+class Box:
+    """A box."""
+
+    def size(self, scale):
+        """The size times scale."""
+
+    @property
+    def volume(self):
+        pass
+''', module.__dict__)
+    undocumented, no_sections = _missing(module)
+    assert undocumented == ["undocumented", "Box.volume"]
+    assert no_sections == ["bare", "Box.size"]
