@@ -192,9 +192,11 @@ def crown_pairs(params, rear, front):
     ----------
     params : ~bikemodels.whipple.parameters.WhippleParameters
         Whose own rcR, rcF stand in for a list not given.
-    rear, front : list of float or None
-        The rear and front crown radii [m] (:func:`crown_list`); None: the
-        parameters' own value.
+    rear : list of float or None
+        The rear crown radii [m] (:func:`crown_list`); None: the parameters'
+        own rcR.
+    front : list of float or None
+        The front crown radii [m]; None: the parameters' own rcF.
 
     Returns
     -------

@@ -74,10 +74,16 @@ def eigenvalues(M, C1, K0, K2, g, speeds, vectors=False):
 
     Parameters
     ----------
-    M, C1, K0, K2 : (2, 2) array_like
-        The Meijaard et al. (2007) matrices of
-        ``M q'' + v C1 q' + (g K0 + v^2 K2) q = f`` (kg m^2, kg m, kg m, kg),
-        ``q = [phi, delta]``; ``M`` symmetric positive definite.
+    M : (2, 2) array_like
+        Mass matrix [kg m^2] of ``M q'' + v C1 q' + (g K0 + v^2 K2) q = f``
+        (Meijaard et al. 2007), ``q = [phi, delta]``; symmetric positive
+        definite.
+    C1 : (2, 2) array_like
+        Velocity-damping matrix [kg m] (times the speed v).
+    K0 : (2, 2) array_like
+        Gravity stiffness matrix [kg m] (times g).
+    K2 : (2, 2) array_like
+        Speed stiffness matrix [kg] (times v^2).
     g : float
         Gravitational acceleration [m/s^2].
     speeds : float or (n,) array_like
@@ -99,8 +105,8 @@ def eigenvalues(M, C1, K0, K2, g, speeds, vectors=False):
     Raises
     ------
     ~bikemodels.errors.ParameterError
-        (a ``ValueError``) Naming the argument: wrong shapes, NaN/inf, or an
-        ``M`` that is not symmetric positive definite.
+        Naming the argument: wrong shapes, NaN/inf, or an ``M`` that is not
+        symmetric positive definite.
     """
     return _eigen.eigenvalues(M, C1, K0, K2, g, speeds, vectors)
 
@@ -111,9 +117,16 @@ def state_matrix(M, C1, K0, K2, g, speed):
 
     Parameters
     ----------
-    M, C1, K0, K2 : (2, 2) array_like
-        The Meijaard et al. (2007) matrices (kg m^2, kg m, kg m, kg); ``M``
-        symmetric positive definite.
+    M : (2, 2) array_like
+        Mass matrix [kg m^2] of ``M q'' + v C1 q' + (g K0 + v^2 K2) q = f``
+        (Meijaard et al. 2007), ``q = [phi, delta]``; symmetric positive
+        definite.
+    C1 : (2, 2) array_like
+        Velocity-damping matrix [kg m] (times the speed v).
+    K0 : (2, 2) array_like
+        Gravity stiffness matrix [kg m] (times g).
+    K2 : (2, 2) array_like
+        Speed stiffness matrix [kg] (times v^2).
     g : float
         Gravitational acceleration [m/s^2].
     speed : float or (n,) array_like
