@@ -145,14 +145,16 @@ def _braking(args):
 
 
 def _whipple(args):
-    from ..whipple.cli import _parameters
+    from ..whipple.cli import base_parameters, with_crown
     from ..whipple.model import Whipple
 
     speed = 5.0 if args.speed is None else args.speed
     if not (math.isfinite(speed) and abs(speed) <= MAX_WHIPPLE_SPEED):
         raise ParameterError("--speed", f"must lie within +/-{MAX_WHIPPLE_SPEED:g} m/s, "
                                         f"got {speed}")
-    params = _parameters(argparse.Namespace(params=args.params, rear_crown=args.rear_crown,
-                                             front_crown=args.front_crown,
-                                             strict_inertia=False))
+    params = base_parameters(argparse.Namespace(params=args.params, strict_inertia=False))
+    for option, name, value in (("--rear-crown", "rcR", args.rear_crown),
+                                ("--front-crown", "rcF", args.front_crown)):
+        if value is not None:
+            params = with_crown(params, option, name, value)
     return Whipple(params).export_fmu(args.output, args.fmi, speed=speed)

@@ -244,7 +244,23 @@ def with_crown(params, option, name, value, strict=False):
                              + str(exc).split(": ", 1)[1]) from None
 
 
-def _base_parameters(args):
+def base_parameters(args):
+    """The parameter set of ``--params`` (default the Meijaard 2007 benchmark).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``params`` (a file name or None) and ``strict_inertia``.
+
+    Returns
+    -------
+    ~bikemodels.whipple.parameters.WhippleParameters
+
+    Raises
+    ------
+    ~bikemodels.errors.BikemodelsError
+        An empty file name; the readers' errors naming the file and line.
+    """
     from .parameters import WhippleParameters
     from .readers import load_parameters
 
@@ -439,7 +455,7 @@ def run(args) -> int:
     listing_speeds, stop = parse_speeds(args.speeds)
     if args.plot is not None:
         check_plot_path(args.plot)  # before any computing
-    base = _base_parameters(args)
+    base = base_parameters(args)
     sets = crowned_sets(args, base, args.strict_inertia)
     source = args.params or "Meijaard 2007 benchmark"
     scan = (float(listing_speeds[0]), float(stop))
