@@ -93,3 +93,27 @@ def test_bad_sensor_and_tyre_files_exit_2_with_one_line(run_bikemodels, measurem
                           option, path)
     assert proc.returncode == 2 and proc.stdout == ""
     assert len(proc.stderr.splitlines()) == 1 and message in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--workers", "0"], "parameter '--workers': must be 1 or more"),
+    (["--filter", "300"], "parameter '--filter': must lie in (0, 250) Hz"),
+    (["--filter", "-1"], "parameter '--filter': must lie in (0, 250) Hz"),
+])
+def test_bad_workers_and_filter_exit_2_with_one_line(run_bikemodels, measurement, args, message):
+    proc = run_bikemodels("calibrate", "--measurement", measurement, "--fit", "mu_pad", *args)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert len(proc.stderr.splitlines()) == 1 and message in proc.stderr, proc.stderr
+
+
+def test_filtered_serial_fit_as_json(run_bikemodels, measurement):
+    # 500 Hz samples of a slow signal: a 40 Hz low-pass leaves the pad
+    # friction's effect and the estimate where the unfiltered fit puts it
+    proc = run_bikemodels("calibrate", "--measurement", measurement, "--fit", "mu_pad",
+                          "--speed", "18", "--format", "json", "--workers", "1",
+                          "--filter", "40")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["filter_cutoff"] == 40.0
+    estimate, se = out["estimates"]["mu_pad"], out["standard_errors"]["mu_pad"]
+    assert 0 < se < 0.01 and abs(estimate - MU_PAD) < 2 * se, (estimate, se)

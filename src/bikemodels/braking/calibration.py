@@ -30,11 +30,15 @@ of the model (tests/data/published/braking.md).
 from __future__ import annotations
 
 import math
+import os
+import threading
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
+from scipy.signal import butter, sosfiltfilt
 
 from ..errors import BikemodelsError, BikemodelsWarning, ParameterError
 from . import limits
@@ -64,18 +68,62 @@ FREE_ROLL = 0.2
 #: Relative step of the finite-difference Jacobian, in the scaled parameters:
 #: far above the integrator's noise at the calibration's tolerance.
 DIFF_STEP = 1e-5
+#: Order of the Butterworth low-pass of ``filter_cutoff`` (run forwards and
+#: backwards by sosfiltfilt: zero phase, twice the order in attenuation).
+FILTER_ORDER = 4
 SPEED = "speed"  # the start speed's name among the estimates [m/s]
 
 
 class CalibrationWarning(BikemodelsWarning):
-    """A fitted parameter the measurement cannot identify."""
+    """A fitted parameter the measurement cannot identify: its effect below
+    the noise, or its estimate correlated above MAX_CORRELATION with another's."""
 
 
 @dataclass
 class Calibration:
-    """The fit: estimates, standard errors and correlations (in the order of
-    ``names``; ``speed`` [m/s] last when fitted), residual RMS and noise per
-    signal (SI units), the parameters and run at the optimum."""
+    """The result of :func:`calibrate`.
+
+    Attributes
+    ----------
+    names : list of str
+        The fitted parameters, in the order of the estimates and of the
+        correlation matrix; ``speed`` last when the start speed was fitted.
+    estimates : dict
+        Name -> value at the optimum (SI units; ``speed`` in m/s).
+    standard_errors : dict
+        Name -> standard error (SI units; from the Jacobian at the optimum,
+        scaled by the reduced chi-square; inf for a parameter without effect).
+    correlation : numpy.ndarray
+        The estimates' correlation matrix (NaN for a parameter without effect).
+    residual_rms : dict
+        Signal -> RMS of measured minus fitted (SI units, unfiltered).
+    sigma : dict
+        Signal -> the noise the residuals were weighted by (SI units).
+    unidentifiable : dict
+        Name -> why the measurement cannot identify it (also warned,
+        :class:`CalibrationWarning`).
+    cost : float
+        Half the weighted sum of squares at the optimum.
+    reduced_chi_square : float
+        The weighted sum of squares over the residuals' degrees of freedom
+        (about 1 when the model fits to the noise).
+    simulations : int
+        Runs of the model the fit took (every start).
+    starts : list of dict
+        Per start: ``{"start", "estimates", "cost"}``, or ``{"start",
+        "error"}`` where the model failed.
+    parameters : ~bikemodels.braking.parameters.BrakingParameters
+        The parameters at the optimum.
+    result : ~bikemodels.braking.manoeuvre.BrakingResult
+        The run at the optimum.
+    fitted : dict
+        Signal -> the model's values at the measurement's times (SI units,
+        unfiltered).
+    measurement : ~bikemodels.braking.measurement.Measurement
+        What was fitted.
+    filter_cutoff : float or None
+        The low-pass cutoff [Hz] the residuals were taken through, or None.
+    """
 
     names: list
     estimates: dict
@@ -92,8 +140,19 @@ class Calibration:
     result: BrakingResult
     fitted: dict  # signal -> model values at the measurement's times
     measurement: Measurement = field(repr=False)
+    filter_cutoff: float | None = None  # Hz
 
     def to_dict(self):
+        """The fit as plain data (JSON-ready; a non-finite number as None).
+
+        Returns
+        -------
+        dict
+            ``estimates``, ``standard_errors``, ``correlation`` (``names``
+            and ``matrix``), ``residual_rms``, ``sigma``, ``unidentifiable``,
+            ``cost``, ``reduced_chi_square``, ``simulations``, ``starts``,
+            ``filter_cutoff`` (SI units, as the attributes).
+        """
         def number(x):
             return float(x) if math.isfinite(x) else None
 
@@ -105,26 +164,78 @@ class Calibration:
             "residual_rms": dict(self.residual_rms), "sigma": dict(self.sigma),
             "unidentifiable": dict(self.unidentifiable), "cost": self.cost,
             "reduced_chi_square": self.reduced_chi_square, "simulations": self.simulations,
-            "starts": self.starts,
+            "starts": self.starts, "filter_cutoff": self.filter_cutoff,
         }
 
 
 def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=None,
-              speed=None, starts=1, seed=0, rtol=1e-7, sensors=None) -> Calibration:
-    """Fit the model's ``parameters`` (names of its parameter vector, e.g.
-    ``["mu_pad", "c_fork"]``) to ``measurement`` (a Measurement or a CSV path).
+              speed=None, starts=1, seed=0, rtol=1e-7, sensors=None, workers=None,
+              filter_cutoff=None) -> Calibration:
+    """Fit model parameters to a measured braking run (weighted least squares).
 
-    ``model_or_parameters``: a BrakingModel (its road is kept) or
-    BrakingParameters; its values start the fit. ``bounds``: {name: (lo, hi)}
-    (default braking.limits; required for a slot without limits);
-    ``sigma``: {signal: noise} (default estimated from the data); ``speed``:
-    the start speed [m/s] (default fitted, from the first speed sample);
-    ``starts``: fits from that many starts (the given values, then points
-    drawn with ``seed`` in the bounds, log-uniform over a wide range), the
-    lowest cost kept; ``rtol``: the integrator's tolerance; ``sensors``: the
-    test bike's instruments (a SensorSpec: pulse-wheel teeth, time-out, ...;
-    default SensorSpec()), whose readings the measurement's imu and pulse
-    columns are fitted against.
+    Parameters
+    ----------
+    model_or_parameters : ~bikemodels.braking.model.BrakingModel or ~bikemodels.braking.parameters.BrakingParameters
+        The model (its road is kept) or its parameters; their values start
+        the fit.
+    measurement : ~bikemodels.braking.measurement.Measurement or path
+        The measured run, or its CSV file (:func:`read_measurement_csv`).
+    parameters : str or list of str
+        The parameters to fit: slots of ``BrakingParameters.values``
+        (``mu_pad``, ``c_fork``, ``k_arm`` ...), a tyre key without its
+        wheel's suffix (``LMUX``: both wheels) or a posture key
+        (:data:`POSTURE_KEYS`).
+    bounds : dict, optional
+        Name -> (lo, hi) in SI units; default the braking limits (required
+        for a slot without limits), never wider than them.
+    sigma : dict, optional
+        Signal -> its noise (SI units); default estimated from the data
+        (:func:`noise_estimate`).
+    speed : float, optional
+        The speed at the start of braking [m/s]; default fitted, from the
+        first speed sample.
+    starts : int, optional
+        Fits from that many starts (the given values, then points drawn
+        with ``seed`` in the bounds, log-uniform over a wide range); the
+        lowest cost is kept.
+    seed : int, optional
+        Seed of the drawn starts.
+    rtol : float, optional
+        The integrator's relative tolerance (absolute: ``rtol`` / 100).
+    sensors : ~bikemodels.braking.sensors.SensorSpec, optional
+        The test bike's instruments (pulse-wheel teeth, time-out ...),
+        whose readings the measurement's imu and pulse columns are fitted
+        against; default ``SensorSpec()``.
+    workers : int, optional
+        Threads for the finite-difference Jacobian's simulations (one per
+        fitted parameter and iteration, run concurrently: the integration
+        releases the GIL); default every available core, at most one per
+        fitted parameter; 1: serial. The estimates do not depend on it.
+    filter_cutoff : float, optional
+        Cutoff [Hz] of a zero-phase low-pass (Butterworth of order
+        :data:`FILTER_ORDER`, scipy.signal.sosfiltfilt) that measured and
+        simulated signals pass alike before the residual, below half the
+        sample rate; default none. For signals that ring above what the
+        fit should follow (an IMU's specific force near lock-up).
+
+    Returns
+    -------
+    Calibration
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming the parameter, bound, signal or option that is unknown or out
+        of range (before any simulation).
+    ~bikemodels.errors.FileFormatError
+        For a measurement CSV that cannot be read.
+    ~bikemodels.errors.BikemodelsError
+        If the model fails (from every start, with ``starts`` > 1).
+
+    Warns
+    -----
+    CalibrationWarning
+        Naming each parameter the measurement cannot identify.
     """
     base, road = _base(model_or_parameters)
     if not isinstance(measurement, Measurement):
@@ -144,25 +255,37 @@ def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=N
         sensors = SensorSpec()
     if not isinstance(sensors, SensorSpec):
         raise ParameterError("sensors", f"must be a SensorSpec, got {type(sensors).__name__}")
+    workers = _workers(workers, len(names))
     noise = _sigma(measurement, sigma)
-    problem = _Problem(base, road, measurement, names, speed, noise, rtol, sensors)
+    lowpass = _lowpass(filter_cutoff, measurement)
+    problem = _Problem(base, road, measurement, names, speed, noise, rtol, sensors,
+                       filter_cutoff, lowpass)
     scale = np.where(x0 != 0, np.abs(x0), hi - lo)
     best, tried = None, []
-    for start in _starts(x0, lo, hi, starts, seed, keep_last=speed is None):
-        entry = {"start": dict(zip(names, map(float, start)))}
-        try:
-            sol = least_squares(lambda z: problem.residuals(z * scale), start / scale,
-                                bounds=(lo / scale, hi / scale), method="trf",
-                                diff_step=DIFF_STEP, xtol=1e-10, ftol=1e-8, gtol=1e-8)
-        except BikemodelsError as exc:  # the model failed at a start far off
-            if starts == 1:
-                raise
-            tried.append(dict(entry, error=str(exc)))
-            continue
-        tried.append(dict(entry, estimates=dict(zip(names, map(float, sol.x * scale))),
-                          cost=float(sol.cost)))
-        if best is None or sol.cost < best.cost:
-            best = sol
+    # The Jacobian's columns (one simulation each, the integration without
+    # the GIL) run on a pool of threads through least_squares' own finite
+    # differences (workers=): the same steps and arithmetic as serially.
+    pool = ThreadPoolExecutor(workers) if workers > 1 else None
+    try:
+        for start in _starts(x0, lo, hi, starts, seed, keep_last=speed is None):
+            entry = {"start": dict(zip(names, map(float, start)))}
+            try:
+                sol = least_squares(lambda z: problem.residuals(z * scale), start / scale,
+                                    bounds=(lo / scale, hi / scale), method="trf",
+                                    diff_step=DIFF_STEP, xtol=1e-10, ftol=1e-8, gtol=1e-8,
+                                    workers=None if pool is None else pool.map)
+            except BikemodelsError as exc:  # the model failed at a start far off
+                if starts == 1:
+                    raise
+                tried.append(dict(entry, error=str(exc)))
+                continue
+            tried.append(dict(entry, estimates=dict(zip(names, map(float, sol.x * scale))),
+                              cost=float(sol.cost)))
+            if best is None or sol.cost < best.cost:
+                best = sol
+    finally:
+        if pool is not None:
+            pool.shutdown()
     if best is None:
         raise BikemodelsError("calibration: the model failed from every start")
     x = best.x * scale
@@ -234,6 +357,49 @@ def _bounds(names, bounds, base):
     return np.array(lo), np.array(hi)
 
 
+def available_cores() -> int:
+    """The cores this process may run on: ``calibrate``'s default workers.
+
+    Returns
+    -------
+    int
+        The CPU affinity's count where the system tells it, else the
+        machine's.
+    """
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+def _workers(workers, count):
+    """Threads for the Jacobian's columns: default every core, at most one
+    per fitted parameter (a column each)."""
+    if workers is None:
+        return max(1, min(available_cores(), count))
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError("workers", f"must be a whole number >= 1 (1: serial), "
+                                        f"got {workers!r}")
+    return workers
+
+
+def _lowpass(cutoff, measurement):
+    """The zero-phase low-pass of ``filter_cutoff`` [Hz] as second-order
+    sections at the measurement's sample rate, or None (no filter)."""
+    if cutoff is None:
+        return None
+    rate = 1.0 / float(np.median(np.diff(measurement.time)))
+    if isinstance(cutoff, bool) or not isinstance(cutoff, (int, float)) \
+            or not (math.isfinite(cutoff) and 0 < cutoff < rate / 2):
+        raise ParameterError("filter_cutoff", f"must lie in (0, {rate / 2:g}) Hz (below half "
+                                              f"the measurement's {rate:g} Hz sample rate), "
+                                              f"got {cutoff!r}")
+    sos = butter(FILTER_ORDER, cutoff, fs=rate, output="sos")
+    if measurement.time.size <= 3 * (2 * len(sos) + 1):  # sosfiltfilt's edge padding
+        raise ParameterError("filter_cutoff", f"the measurement's {measurement.time.size} "
+                                              "samples are too few to filter")
+    return sos
+
+
 def _first_speed(measurement):
     for name in ("vehicle_speed", "rear_wheel_speed", "front_wheel_speed", "rear_pulse_speed",
                  "front_pulse_speed"):
@@ -246,7 +412,18 @@ def _first_speed(measurement):
 def noise_estimate(values) -> float:
     """The noise of a signal sampled fast: the spread (median absolute
     deviation, robust against a lock-up's kink) of its second differences
-    over sqrt(6); floored at 1e-9 of the signal's size (a noise-free signal)."""
+    over sqrt(6); floored at 1e-9 of the signal's size (a noise-free signal).
+
+    Parameters
+    ----------
+    values : array_like
+        The samples (any unit), at a uniform rate.
+
+    Returns
+    -------
+    float
+        The noise's standard deviation (the samples' unit).
+    """
     d2 = np.diff(np.asarray(values, dtype=float), 2)
     spread = 1.4826 * np.median(np.abs(d2 - np.median(d2))) / math.sqrt(6) if d2.size else 0.0
     return float(max(spread, 1e-9 * max(np.max(np.abs(values)), 1e-3)))
@@ -287,17 +464,47 @@ def _starts(x0, lo, hi, count, seed, keep_last):
 
 
 class _Problem:
-    """One simulation per parameter vector: the model's residuals."""
+    """One simulation per parameter vector: the model's residuals. Safe to
+    call from several threads: each thread has a model of its own (a model's
+    parameter vector and equilibrium are one trial's state), given each
+    trial's parameters in place (BrakingModel.set_parameters: the static
+    equilibrium solved again only when the trial's change moves it)."""
 
-    def __init__(self, base, road, measurement, names, speed, sigma, rtol, sensors):
+    def __init__(self, base, road, measurement, names, speed, sigma, rtol, sensors,
+                 filter_cutoff, lowpass):
         self.base, self.road, self.m = base, road, measurement
         self.names, self.speed, self.sigma, self.rtol = names, speed, sigma, rtol
-        self.sensors = sensors
+        self.sensors, self.filter_cutoff, self.lowpass = sensors, filter_cutoff, lowpass
         dt = float(np.median(np.diff(measurement.time)))
         self.sample_rate = 1.0 / dt
         # the run's samples fall on the measurement's (uniform) times
         self.free_roll = max(round(FREE_ROLL / dt), 1) * dt
+        self.measured = {n: self.filtered(v) for n, v in measurement.signals.items()}
+        self.noise_gain = self._noise_gain()
         self.simulations = 0
+        self._count = threading.Lock()
+        self._local = threading.local()  # .model: this thread's
+
+    def filtered(self, values):
+        """A signal through the low-pass (as it is without one)."""
+        return values if self.lowpass is None else sosfiltfilt(self.lowpass, values)
+
+    def _noise_gain(self):
+        """The variance of white noise of variance 1 after the low-pass: the
+        sum of squares of its impulse response, mid-measurement (1: none)."""
+        if self.lowpass is None:
+            return 1.0
+        impulse = np.zeros(self.m.time.size)
+        impulse[impulse.size // 2] = 1.0
+        return float(np.sum(self.filtered(impulse) ** 2))
+
+    def _model(self, params):
+        model = getattr(self._local, "model", None)
+        if model is None:
+            model = self._local.model = BrakingModel(params, road=self.road)
+        else:
+            model.set_parameters(params)
+        return model
 
     def simulate(self, x):
         values = dict(zip(self.names, map(float, x)))
@@ -306,8 +513,9 @@ class _Problem:
             params = self.base.with_posture_values(**values)
         else:
             params = self.base.with_values(**values)
-        model = BrakingModel(params, road=self.road)
-        self.simulations += 1
+        model = self._model(params)
+        with self._count:
+            self.simulations += 1
         result = run(model, Manoeuvre(speed, self.m.pressure, free_roll=self.free_roll,
                                       sample_rate=self.sample_rate, rtol=self.rtol,
                                       atol=self.rtol * 1e-2, stop_at_nose_over=False,
@@ -319,7 +527,7 @@ class _Problem:
         return params, result, fitted
 
     def weighted(self, fitted):
-        return np.concatenate([(fitted[n] - self.m.signals[n]) / self.sigma[n]
+        return np.concatenate([(self.filtered(fitted[n]) - self.measured[n]) / self.sigma[n]
                                for n in self.m.signals])
 
     def residuals(self, x):
@@ -328,7 +536,9 @@ class _Problem:
     def report(self, x, jac, cost, tried, lo, hi) -> Calibration:
         params, result, fitted = self.simulate(x)
         n, m = len(x), jac.shape[0]
-        chi2 = 2 * cost / max(m - n, 1)
+        # the low-pass keeps noise_gain of the noise's variance in each of
+        # the m residuals (1 without one); the fit takes n degrees of freedom
+        chi2 = 2 * cost / max(m * self.noise_gain - n, 1)
         norms = np.linalg.norm(jac, axis=0)
         live = norms > 0
         cov = np.full((n, n), np.nan)
@@ -360,4 +570,4 @@ class _Problem:
         return Calibration(list(self.names), dict(zip(self.names, map(float, x))),
                            dict(zip(self.names, map(float, se))), corr, rms, dict(self.sigma),
                            why, cost, float(chi2), self.simulations, tried, params, result,
-                           fitted, self.m)
+                           fitted, self.m, self.filter_cutoff)

@@ -4,7 +4,8 @@
                          [--rider NAME|FILE] [--grip good|normal|bad|worst] [--frame FILE]
                          [--tyre-front FILE.tir] [--tyre-rear FILE.tir] [--sensors FILE]
                          [--speed KMH] [--bounds NAME=LO:HI]... [--sigma SIGNAL=VALUE]...
-                         [--starts N] [--format table|json] [--plot FILE]
+                         [--starts N] [--workers N] [--filter HZ]
+                         [--format table|json] [--plot FILE]
 
 The measurement is a CSV with a header naming each column with its unit:
 ``time [s]``, ``pressure [bar]`` (optionally ``rear pressure [bar]``) and
@@ -24,7 +25,12 @@ LMUX for both wheels, or posture geometry such as H_z, G_x)
 within --bounds (default the braking limits; SI units) and, unless --speed
 is given, the speed at the start of braking. --sigma: a signal's noise (SI
 units, signal names as vehicle_speed; default estimated from the data).
---starts: fits from that many starts, the best kept.
+--starts: fits from that many starts, the best kept. --workers: threads
+for the finite-difference Jacobian's simulations (default: every core, at
+most one per fitted parameter; 1: serial; the estimates do not depend on
+it). --filter: low-pass measured and simulated signals alike before the
+residual (a zero-phase Butterworth of that cutoff [Hz]; default none), for
+signals that ring above what the fit should follow (an IMU near lock-up).
 
 --format table (default): estimates with standard errors, the correlation
 matrix, residual RMS per signal; json: the same as an object. A parameter
@@ -74,6 +80,12 @@ def add_parser(subparsers):
                         help="noise of a measured signal (SI units); repeat for more")
     parser.add_argument("--starts", type=int, default=1, metavar="N",
                         help="number of starts (default 1: the model's values)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="threads for the Jacobian (default: every core, at most one per "
+                             "fitted parameter; 1: serial)")
+    parser.add_argument("--filter", type=float, metavar="HZ",
+                        help="zero-phase low-pass cutoff [Hz] for measured and simulated "
+                             "signals before the residual (default: none)")
     parser.add_argument("--format", choices=("table", "json"), default="table")
     parser.add_argument("--plot", metavar="FILE", help="measured-against-fitted figure")
     parser.set_defaults(func=run_cli)
@@ -115,6 +127,8 @@ def run_cli(args) -> int:
                                        and 0 < args.speed <= MAX_SPEED * 3.6):
         raise ParameterError("--speed", f"must lie in (0, {MAX_SPEED * 3.6:g}] km/h, "
                                         f"got {args.speed}")
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError("--workers", f"must be 1 or more (1: serial), got {args.workers}")
     if args.plot is not None:  # before any computing
         try:
             check_figure_path(args.plot)
@@ -126,9 +140,15 @@ def run_cli(args) -> int:
     frame = load_frame(args.frame) if args.frame else None
     params = assemble(rider, frame=frame, grip=args.grip, fit_frame_size=frame is None,
                       tyre_front=args.tyre_front, tyre_rear=args.tyre_rear)
-    cal = calibrate(params, measurement, fit, bounds=bounds or None, sigma=sigma or None,
-                    speed=None if args.speed is None else args.speed / 3.6,
-                    starts=args.starts, sensors=sensors)
+    try:
+        cal = calibrate(params, measurement, fit, bounds=bounds or None, sigma=sigma or None,
+                        speed=None if args.speed is None else args.speed / 3.6,
+                        starts=args.starts, sensors=sensors, workers=args.workers,
+                        filter_cutoff=args.filter)
+    except ParameterError as exc:
+        if exc.parameter != "filter_cutoff":
+            raise
+        raise ParameterError("--filter", str(exc).partition(": ")[2]) from None
     if args.format == "json":
         text = json.dumps(cal.to_dict()) + "\n"
     else:

@@ -156,9 +156,55 @@ class BrakingModel:
         self._i = {name: k for k, name in enumerate(self.coordinate_names)}
         self._pv = parameters.values
         self.n_x = self.native.n_x
+        self.total_mass = self._total_mass()
+        # (bytes of p, standstill coordinates, _static_signature there)
+        self._static = None
+
+    def _total_mass(self):
         points = self.native.evaluate("points", q=np.zeros(self.n), p=self.p)
-        self.total_mass = float(points[self.native.output_slots("points")["total_mass"]])  # kg
-        self._static = None  # (bytes of p, standstill coordinates)
+        return float(points[self.native.output_slots("points")["total_mass"]])  # kg
+
+    def set_parameters(self, parameters: BrakingParameters):
+        """Give the model another parameter set in place (the compiled model
+        and the road stay): what a calibration's trials do instead of
+        building a model each.
+
+        The static equilibrium solved for the old set is kept when the new
+        set leaves its equations unchanged there: the standstill
+        accelerations and the loop closures at the solved coordinates, and
+        the rest posture the solve starts from, equal bit for bit (a damper,
+        the brake hardware: they act through speeds and pressures, zero at
+        standstill). Any other change (a spring, a mass, the geometry)
+        solves it again at the next :meth:`static_equilibrium`.
+
+        Parameters
+        ----------
+        parameters : ~bikemodels.braking.parameters.BrakingParameters
+            The new set (for this compiled model: every slot set).
+
+        Raises
+        ------
+        ~bikemodels.errors.ParameterError
+            Naming ``parameters`` when of the wrong type, or the slot it lacks.
+        """
+        if not isinstance(parameters, BrakingParameters):
+            raise ParameterError("parameters", f"must be BrakingParameters (assemble(...)), "
+                                               f"got {type(parameters).__name__}")
+        p = parameters.to_array(self.parameter_names)
+        old = self._static
+        self.parameters, self._pv, self.p = parameters, parameters.values, p
+        self.total_mass = self._total_mass()
+        if old is not None and old[0] != p.tobytes():
+            self._static = None
+            if self._static_signature(old[1]) == old[2]:
+                self._static = (p.tobytes(), old[1], old[2])
+
+    def _static_signature(self, q):
+        """What the static solve sees at q: the standstill accelerations, the
+        loop closures and the rest posture it starts from (bytes)."""
+        udot, _ = self.native.accelerations(q, np.zeros(self.n), self.p)
+        start = [self._pv[k] for k in self._START_KEYS]
+        return np.concatenate([udot, self.closure_residuals(q), start]).tobytes()
 
     @classmethod
     def for_rider(cls, rider="test_rider", grip="good", frame=None, road=None, **kwargs):
@@ -260,7 +306,7 @@ class BrakingModel:
         """Coordinates of the relaxed posture on the unloaded bike (springs at rest)."""
         q = np.zeros(self.n)
         q[self._i["z"]] = self._pv["R0"]
-        for joint in ("spine", "neck", "shoulder", "elbow", "wrist", "hip", "knee", "ankle"):
+        for joint in self._REST_JOINTS:
             q[self._i[joint]] = self._pv[f"rest_{joint}"]
         return self.close_loops(q)
 
@@ -306,7 +352,9 @@ class BrakingModel:
         accelerations), not waited for.
 
         Solved once per parameter vector: the coordinates are kept with the
-        bytes of ``self.p`` they were solved for (a changed p solves again).
+        bytes of ``self.p`` they were solved for (a changed p solves again;
+        :meth:`set_parameters` keeps them for a change that leaves the
+        equilibrium's equations as they were).
 
         Parameters
         ----------
@@ -328,7 +376,8 @@ class BrakingModel:
         check_input("speed", speed, 0.0, MAX_SPEED, "m/s")
         key = self.p.tobytes()
         if self._static is None or self._static[0] != key:
-            self._static = (key, self._solve_static())
+            q = self._solve_static()
+            self._static = (key, q, self._static_signature(q))
         q = self._static[1].copy()
         u = np.zeros(self.n)
         if speed:
@@ -424,6 +473,9 @@ class BrakingModel:
                 "spine": ("k_spine", "passive-rider", "the torso bends beyond 0.6 rad"),
                 "neck": ("k_neck", "passive-rider", "the head bends beyond 0.6 rad")}
     _UNKNOWN = ("z", "pitch", "fork", "seat_x", "seat_z", "spine", "neck")
+    _REST_JOINTS = ("spine", "neck", "shoulder", "elbow", "wrist", "hip", "knee", "ankle")
+    # the values rest_posture (the static solve's start) reads
+    _START_KEYS = ("R0",) + tuple(f"rest_{joint}" for joint in _REST_JOINTS)
 
     def _no_equilibrium(self, x, x0, lo, hi, acceleration):
         """The failure as a ParameterError naming the parameter file's key
