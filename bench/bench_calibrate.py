@@ -1,4 +1,5 @@
-"""Calibration: a 4-parameter fit to a 2 s braking run, wall time and simulations.
+"""Calibration: a 4-parameter fit to a 2 s braking run, the old serial fit
+against the new one side by side: wall time and simulations.
 
 A synthetic measurement (the test rider on the test bike, good grip, from
 25 km/h, 300 bar/s to 30 bar held, 2 s of braking at 200 Hz) of known
@@ -8,9 +9,22 @@ k_arm (the shipped values start the fit, the start speed given).
 
 braking.calibrate takes its Jacobian by finite differences (scipy
 least_squares, 2-point, one simulation per parameter and iteration): no
-sensitivities, so the baseline run side by side is one simulation of the
-same run, and the fit's cost is reported in simulations of it. The fit is
-serial (one core of the machine's); the load average is printed.
+sensitivities. Three ways of running the same fit, in one process:
+
+- baseline: the fit as it was, serial, a model built for every trial (its
+  static equilibrium solved again for each);
+- reuse: serial (workers=1), one model given each trial's parameters in
+  place, the static equilibrium solved again only for a trial whose change
+  moves it (k_fork, k_arm; not mu_pad, c_fork);
+- threads: reuse, and the Jacobian's simulations on ``workers`` threads
+  (default: every core, at most one per parameter).
+
+Each is run twice, in the order baseline, reuse, threads, threads, reuse,
+baseline (the machine's load drifts), the faster run kept. All three give
+the same estimates (printed: the largest relative difference). The cores
+are shared: the load average before and after is printed; the threads'
+gain is bounded by the serial part of each iteration (its one simulation
+at the trial point) and by what else runs on the cores.
 
     .venv/bin/python -m bench.bench_calibrate
 """
@@ -18,12 +32,14 @@ from __future__ import annotations
 
 import os
 import time
+from unittest import mock
 
 import numpy as np
 
 from bench.installed import require_installed_package
 
 from bikemodels import braking
+from bikemodels.braking import calibration
 from bikemodels.braking.measurement import Measurement
 
 KMH, BAR = 1 / 3.6, 1e5
@@ -39,45 +55,62 @@ def measurement(shipped):
     t = np.arange(int(DURATION * RATE) + 1) / RATE
     series = braking.PressureSeries(t, np.minimum(t * 300 * BAR, 30 * BAR))
     model = braking.BrakingModel(shipped.with_values(**TRUE))
-    start = time.perf_counter()
     result = braking.run(model, braking.Manoeuvre(SPEED, series, sample_rate=RATE, rtol=1e-7,
                                                   atol=1e-9, stop_at_nose_over=False))
-    one_run = time.perf_counter() - start
     at = result.signals["time"].to_numpy()
     rng = np.random.default_rng(4)
     signals = {n: np.interp(t, at, result.signals[n].to_numpy()) + rng.normal(0, s, t.size)
                for n, s in NOISE.items()}
-    return Measurement(t, series, signals), one_run
+    return Measurement(t, series, signals)
 
 
-def one_simulation(shipped, m):
-    """The baseline: one run as the fit makes it (the shipped values)."""
-    model = braking.BrakingModel(shipped)
-    start = time.perf_counter()
-    braking.run(model, braking.Manoeuvre(SPEED, m.pressure, free_roll=0.2, sample_rate=RATE,
-                                         rtol=1e-7, atol=1e-9, stop_at_nose_over=False))
-    return time.perf_counter() - start
+def _model_per_trial(problem, params):
+    """The fit as it was: a new model (and static equilibrium) every trial."""
+    return braking.BrakingModel(params, road=problem.road)
+
+
+def fit(shipped, m, mode):
+    """(wall time [s], Calibration) of one fit."""
+    if mode == "baseline":
+        with mock.patch.object(calibration._Problem, "_model", _model_per_trial):
+            start = time.perf_counter()
+            cal = braking.calibrate(shipped, m, list(TRUE), speed=SPEED, workers=1)
+    else:
+        start = time.perf_counter()
+        cal = braking.calibrate(shipped, m, list(TRUE), speed=SPEED,
+                                workers=1 if mode == "reuse" else None)
+    return time.perf_counter() - start, cal
 
 
 def main():
     require_installed_package()
+    modes = ("baseline", "reuse", "threads")
+    workers = calibration._workers(None, len(TRUE))
     print("=" * 78)
     print(f"bench_calibrate: 4-parameter fit ({', '.join(TRUE)}) to a {DURATION:g} s run")
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-    print(f"machine: {os.cpu_count()} CPUs, load average {load}; Jacobian: finite "
-          "differences (scipy least_squares 2-point), the fit serial")
+    print(f"machine: {os.cpu_count()} CPUs ({calibration.available_cores()} available), load "
+          f"average {load}; Jacobian: finite differences (scipy least_squares 2-point); "
+          f"threads: {workers} workers")
     shipped = braking.assemble("test_rider", grip="good")
-    m, truth_run = measurement(shipped)
-    baseline = min(one_simulation(shipped, m) for _ in range(3))
-    start = time.perf_counter()
-    cal = braking.calibrate(shipped, m, list(TRUE), speed=SPEED)
-    wall = time.perf_counter() - start
-    print(f"measurement: {m.time.size} samples x {len(m.signals)} signals "
-          f"(its run {truth_run:.2f} s)")
-    print(f"one simulation (baseline, best of 3): {baseline:.3f} s")
-    print(f"fit: {wall:.1f} s wall, {cal.simulations} simulations "
-          f"({wall / cal.simulations:.3f} s each, {wall / baseline / cal.simulations:.2f} x "
-          f"the baseline run), {wall / baseline:.0f} baseline runs in all")
+    m = measurement(shipped)
+    fit(shipped, m, "reuse")  # warm-up (imports, first-call costs)
+    best = {}
+    for mode in modes + modes[::-1]:
+        wall, cal = fit(shipped, m, mode)
+        if mode not in best or wall < best[mode][0]:
+            best[mode] = (wall, cal)
+    print(f"measurement: {m.time.size} samples x {len(m.signals)} signals")
+    base_wall, base = best["baseline"]
+    print(f"{'fit':<9} {'wall [s]':>9} {'sims':>5} {'s/sim':>7} {'speed-up':>9}")
+    for mode in modes:
+        wall, cal = best[mode]
+        print(f"{mode:<9} {wall:>9.2f} {cal.simulations:>5d} {wall / cal.simulations:>7.3f} "
+              f"{base_wall / wall:>8.2f}x")
+    differs = max(abs(cal.estimates[n] / base.estimates[n] - 1)
+                  for _, cal in best.values() for n in TRUE)
+    print(f"estimates: largest relative difference from the baseline's {differs:.1e}")
+    cal = best["threads"][1]
     print(f"{'parameter':<10} {'true':>10} {'start':>10} {'estimate':>12} {'std err':>10}")
     for name, value in TRUE.items():
         print(f"{name:<10} {value:>10g} {shipped.values[name]:>10g} "
@@ -85,6 +118,7 @@ def main():
     within = all(abs(cal.estimates[n] - v) < 3 * cal.standard_errors[n] for n, v in TRUE.items())
     print(f"all within 3 standard errors of the truth: {within}; reduced chi-square "
           f"{cal.reduced_chi_square:.3f}; unidentifiable: {cal.unidentifiable or 'none'}")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     return 0
 
 

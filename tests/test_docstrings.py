@@ -21,6 +21,7 @@ MODULES = [
     "bikemodels.braking.road", "bikemodels.braking.riders", "bikemodels.braking.inputs",
     "bikemodels.braking.limits", "bikemodels.braking.manoeuvre", "bikemodels.braking.signals",
     "bikemodels.braking.parameters", "bikemodels.braking.model",
+    "bikemodels.braking.calibration", "bikemodels.braking.measurement",
 ]
 SECTION = re.compile(r"^(Parameters|Returns)\n-{3,}$", re.MULTILINE)
 

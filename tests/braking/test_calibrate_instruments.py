@@ -76,7 +76,8 @@ def test_pad_friction_from_the_gyro(shipped, tmp_path):
     # the IMU's pitch rate with seeded noise: mu_pad (0.40, the fit starts
     # from the shipped 0.45) back within two standard errors. (The specific
     # force rings with the wheel-spin and tyre-slip modes near lock-up: a
-    # fit on it alone is rough, tried from 0.45 it stops at a far minimum.)
+    # fit on it alone is rough, tried from 0.45 it stops at a far minimum;
+    # low-passed it is not: test_calibrate_workers.py.)
     true = {"mu_pad": 0.40}
     series, signals = _run(shipped.with_values(**true), ["imu_pitch_rate"])
     rng = np.random.default_rng(7)

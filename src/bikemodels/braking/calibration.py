@@ -16,6 +16,17 @@ bounds (default braking.limits); unless ``speed`` is given, the speed at
 the start of braking is fitted with them. Standard errors come from the
 Jacobian at the optimum, scaled by the reduced chi-square.
 
+The Jacobian is least_squares' own 2-point finite difference, its
+columns' simulations on ``workers`` threads (the native integration runs
+without the GIL; each thread has its own model, given each trial's
+parameters in place: BrakingModel.set_parameters, which keeps the static
+equilibrium when a trial's change leaves it as it was, e.g. a damper or
+the pad friction). ``filter_cutoff`` passes measured and simulated signals
+alike through a zero-phase Butterworth low-pass before the residual; the
+noise sigma stays that of the raw data, and the reduced chi-square counts
+the filtered noise's variance (noise_gain), so standard errors hold for
+parameters whose effect lies in the pass band.
+
 What can be fitted: any slot of the parameter vector (BrakingParameters.values:
 brake hardware mu_pad, A_piston, ...; the fork, tyre springs and masses; the
 passive rider's spring-dampers k_arm, c_arm, k_leg, ..., k_seat, c_seat);
@@ -175,9 +186,11 @@ def calibrate(model_or_parameters, measurement, parameters, bounds=None, sigma=N
 
     Parameters
     ----------
-    model_or_parameters : ~bikemodels.braking.model.BrakingModel or ~bikemodels.braking.parameters.BrakingParameters
-        The model (its road is kept) or its parameters; their values start
-        the fit.
+    model_or_parameters : BrakingModel or BrakingParameters
+        The model (its road is kept) or its parameters
+        (:class:`~bikemodels.braking.model.BrakingModel`,
+        :class:`~bikemodels.braking.parameters.BrakingParameters`); their
+        values start the fit.
     measurement : ~bikemodels.braking.measurement.Measurement or path
         The measured run, or its CSV file (:func:`read_measurement_csv`).
     parameters : str or list of str

@@ -54,8 +54,30 @@ _ASK_FOR_IMU = ("acceleration", "specific force", "accel")
 
 @dataclass(frozen=True)
 class Measurement:
-    """Measured signals (SI units, model signal names) at times [s] from the
-    start of braking, and the pressure series that drove the run."""
+    """A measured run: the signals recorded at times from the start of
+    braking, and the pressure series that drove it.
+
+    Parameters
+    ----------
+    time : numpy.ndarray
+        Sample times [s] from the start of braking, finite and strictly
+        increasing, two or more.
+    pressure : ~bikemodels.braking.inputs.PressureSeries
+        The brake pressure that drove the run (its time 0 the start of
+        braking).
+    signals : dict
+        Signal name (a key of :data:`SIGNALS`: ``vehicle_speed``,
+        ``imu_fx`` ...) -> values at ``time`` (SI units: m/s, rad/s, m,
+        m/s^2), finite; one signal or more.
+    name : str, optional
+        Where it came from (the CSV file's name).
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        Naming ``measurement``: time not increasing or not finite, no
+        signal, an unknown signal, or one not finite or of another length.
+    """
 
     time: np.ndarray
     pressure: PressureSeries
@@ -103,7 +125,26 @@ def _column(name, unit, path, line):
 
 
 def read_measurement_csv(path) -> Measurement:
-    """A measurement from a CSV file (see the module docstring)."""
+    """A measurement from a unit-tagged CSV file (the module docstring lists
+    the columns and their units), converted to SI units.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file: a header naming each column with its unit, time 0 the
+        first row (the start of braking).
+
+    Returns
+    -------
+    Measurement
+
+    Raises
+    ------
+    ~bikemodels.errors.FileFormatError
+        Naming the file and line: a missing time or pressure column, an
+        unknown column or unit, no measured signal, a value that is not
+        finite, time not strictly increasing, a file too large.
+    """
     path = file_path(path)
     data, lines = read_unit_csv(
         path, MAX_FILE_BYTES, "inputs.MAX_FILE_BYTES",
