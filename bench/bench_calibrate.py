@@ -24,12 +24,15 @@ baseline (the machine's load drifts), the faster run kept. All three give
 the same estimates (printed: the largest relative difference). The cores
 are shared: the load average before and after is printed; the threads'
 gain is bounded by the serial part of each iteration (its one simulation
-at the trial point) and by what else runs on the cores.
+at the trial point: 5/3 at most for 4 parameters on 2 cores) and by what
+else runs on the cores ("cores used": the process's CPU time over the
+wall time).
 
     .venv/bin/python -m bench.bench_calibrate
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 from unittest import mock
@@ -70,16 +73,13 @@ def _model_per_trial(problem, params):
 
 
 def fit(shipped, m, mode):
-    """(wall time [s], Calibration) of one fit."""
-    if mode == "baseline":
-        with mock.patch.object(calibration._Problem, "_model", _model_per_trial):
-            start = time.perf_counter()
-            cal = braking.calibrate(shipped, m, list(TRUE), speed=SPEED, workers=1)
-    else:
-        start = time.perf_counter()
+    """(wall time [s], the process's CPU time over it [s], Calibration) of one fit."""
+    with mock.patch.object(calibration._Problem, "_model", _model_per_trial) \
+            if mode == "baseline" else contextlib.nullcontext():
+        start, cpu = time.perf_counter(), time.process_time()
         cal = braking.calibrate(shipped, m, list(TRUE), speed=SPEED,
-                                workers=1 if mode == "reuse" else None)
-    return time.perf_counter() - start, cal
+                                workers=None if mode == "threads" else 1)
+        return time.perf_counter() - start, time.process_time() - cpu, cal
 
 
 def main():
@@ -97,20 +97,23 @@ def main():
     fit(shipped, m, "reuse")  # warm-up (imports, first-call costs)
     best = {}
     for mode in modes + modes[::-1]:
-        wall, cal = fit(shipped, m, mode)
+        wall, cpu, cal = fit(shipped, m, mode)
         if mode not in best or wall < best[mode][0]:
-            best[mode] = (wall, cal)
+            best[mode] = (wall, cpu, cal)
     print(f"measurement: {m.time.size} samples x {len(m.signals)} signals")
-    base_wall, base = best["baseline"]
-    print(f"{'fit':<9} {'wall [s]':>9} {'sims':>5} {'s/sim':>7} {'speed-up':>9}")
+    base_wall, _, base = best["baseline"]
+    # cores used: the process's CPU time over the wall time (what the
+    # machine's other load left the fit)
+    print(f"{'fit':<9} {'wall [s]':>9} {'sims':>5} {'s/sim':>7} {'speed-up':>9} "
+          f"{'cores used':>11}")
     for mode in modes:
-        wall, cal = best[mode]
+        wall, cpu, cal = best[mode]
         print(f"{mode:<9} {wall:>9.2f} {cal.simulations:>5d} {wall / cal.simulations:>7.3f} "
-              f"{base_wall / wall:>8.2f}x")
+              f"{base_wall / wall:>8.2f}x {cpu / wall:>11.2f}")
     differs = max(abs(cal.estimates[n] / base.estimates[n] - 1)
-                  for _, cal in best.values() for n in TRUE)
+                  for _, _, cal in best.values() for n in TRUE)
     print(f"estimates: largest relative difference from the baseline's {differs:.1e}")
-    cal = best["threads"][1]
+    cal = best["threads"][2]
     print(f"{'parameter':<10} {'true':>10} {'start':>10} {'estimate':>12} {'std err':>10}")
     for name, value in TRUE.items():
         print(f"{name:<10} {value:>10g} {shipped.values[name]:>10g} "

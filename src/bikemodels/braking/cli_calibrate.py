@@ -166,8 +166,10 @@ def run_cli(args) -> int:
 def _table(cal, rider, args) -> str:
     from .signals import UNITS
 
-    lines = [f"calibration to {cal.measurement.name}: rider {rider.name}, grip {args.grip}; "
-             f"{cal.simulations} simulations, reduced chi-square {cal.reduced_chi_square:.3g}",
+    lowpass = "" if cal.filter_cutoff is None else f", low-passed at {cal.filter_cutoff:g} Hz"
+    lines = [f"calibration to {cal.measurement.name}: rider {rider.name}, grip {args.grip}"
+             f"{lowpass}; {cal.simulations} simulations, reduced chi-square "
+             f"{cal.reduced_chi_square:.3g}",
              "estimates (standard error; SI units, speed in m/s)"]
     width = max(len(n) for n in cal.names)
     for name in cal.names:
