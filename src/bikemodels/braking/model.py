@@ -175,7 +175,8 @@ class BrakingModel:
         the rest posture the solve starts from, equal bit for bit (a damper,
         the brake hardware: they act through speeds and pressures, zero at
         standstill). Any other change (a spring, a mass, the geometry)
-        solves it again at the next :meth:`static_equilibrium`.
+        solves it again at the next :meth:`static_equilibrium`. A model
+        given new parameters is one thread's: give each thread its own.
 
         Parameters
         ----------
