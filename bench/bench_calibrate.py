@@ -26,7 +26,8 @@ are shared: the load average before and after is printed; the threads'
 gain is bounded by the serial part of each iteration (its one simulation
 at the trial point: 5/3 at most for 4 parameters on 2 cores) and by what
 else runs on the cores ("cores used": the process's CPU time over the
-wall time).
+wall time). "equilibria": the static equilibria solved (a Newton solve of
+about 10 ms each, against about 0.1 s for the run).
 
     .venv/bin/python -m bench.bench_calibrate
 """
@@ -73,13 +74,22 @@ def _model_per_trial(problem, params):
 
 
 def fit(shipped, m, mode):
-    """(wall time [s], the process's CPU time over it [s], Calibration) of one fit."""
+    """(wall time [s], the process's CPU time over it [s], static equilibria
+    solved, Calibration) of one fit."""
+    solves = []
+    solve = braking.BrakingModel._solve_static
+
+    def counted(model, *args, **kwargs):
+        solves.append(1)
+        return solve(model, *args, **kwargs)
+
     with mock.patch.object(calibration._Problem, "_model", _model_per_trial) \
-            if mode == "baseline" else contextlib.nullcontext():
+            if mode == "baseline" else contextlib.nullcontext(), \
+            mock.patch.object(braking.BrakingModel, "_solve_static", counted):
         start, cpu = time.perf_counter(), time.process_time()
         cal = braking.calibrate(shipped, m, list(TRUE), speed=SPEED,
                                 workers=None if mode == "threads" else 1)
-        return time.perf_counter() - start, time.process_time() - cpu, cal
+        return time.perf_counter() - start, time.process_time() - cpu, len(solves), cal
 
 
 def main():
@@ -97,23 +107,23 @@ def main():
     fit(shipped, m, "reuse")  # warm-up (imports, first-call costs)
     best = {}
     for mode in modes + modes[::-1]:
-        wall, cpu, cal = fit(shipped, m, mode)
+        wall, cpu, solves, cal = fit(shipped, m, mode)
         if mode not in best or wall < best[mode][0]:
-            best[mode] = (wall, cpu, cal)
+            best[mode] = (wall, cpu, solves, cal)
     print(f"measurement: {m.time.size} samples x {len(m.signals)} signals")
-    base_wall, _, base = best["baseline"]
+    base_wall, _, _, base = best["baseline"]
     # cores used: the process's CPU time over the wall time (what the
     # machine's other load left the fit)
     print(f"{'fit':<9} {'wall [s]':>9} {'sims':>5} {'s/sim':>7} {'speed-up':>9} "
-          f"{'cores used':>11}")
+          f"{'cores used':>11} {'equilibria':>11}")
     for mode in modes:
-        wall, cpu, cal = best[mode]
+        wall, cpu, solves, cal = best[mode]
         print(f"{mode:<9} {wall:>9.2f} {cal.simulations:>5d} {wall / cal.simulations:>7.3f} "
-              f"{base_wall / wall:>8.2f}x {cpu / wall:>11.2f}")
+              f"{base_wall / wall:>8.2f}x {cpu / wall:>11.2f} {solves:>11d}")
     differs = max(abs(cal.estimates[n] / base.estimates[n] - 1)
-                  for _, _, cal in best.values() for n in TRUE)
+                  for *_, cal in best.values() for n in TRUE)
     print(f"estimates: largest relative difference from the baseline's {differs:.1e}")
-    cal = best["threads"][2]
+    cal = best["threads"][-1]
     print(f"{'parameter':<10} {'true':>10} {'start':>10} {'estimate':>12} {'std err':>10}")
     for name, value in TRUE.items():
         print(f"{name:<10} {value:>10g} {shipped.values[name]:>10g} "

@@ -5,6 +5,8 @@ zero-phase low-pass of the residuals.
 Synthetic measurements as in test_calibrate.py: runs of the model itself at
 known parameters, 0.3 s of braking at 500 Hz, with seeded noise.
 """
+from unittest import mock
+
 import numpy as np
 import pytest
 
@@ -69,15 +71,27 @@ def test_a_damper_keeps_the_equilibrium_without_solving_it_again(shipped, monkey
 @pytest.fixture(scope="module")
 def fork_fit(shipped):
     """The fit of mu_pad and k_fork, serial and on two threads (started
-    near the truth: a short fit, every trial of k_fork a new equilibrium)."""
+    near the truth: a short fit, every trial of k_fork a new equilibrium),
+    with the static equilibria each solved."""
     m = _measurement(shipped.with_values(mu_pad=0.40, k_fork=30000.0), NOISE, seed=3)
     start = shipped.with_values(mu_pad=0.41, k_fork=29000.0)
-    return {w: braking.calibrate(start, m, ["mu_pad", "k_fork"], speed=SPEED, workers=w)
-            for w in (1, 2)}
+    fits, solve = {}, braking.BrakingModel._solve_static
+    for workers in (1, 2):
+        solved = []
+
+        def counted(model, *args, **kwargs):
+            solved.append(model)
+            return solve(model, *args, **kwargs)
+
+        with mock.patch.object(braking.BrakingModel, "_solve_static", counted):
+            cal = braking.calibrate(start, m, ["mu_pad", "k_fork"], speed=SPEED,
+                                    workers=workers)
+        fits[workers] = cal, len(solved)
+    return fits
 
 
 def test_two_workers_fit_what_one_fits(fork_fit):
-    serial, threads = fork_fit[1], fork_fit[2]
+    serial, threads = fork_fit[1][0], fork_fit[2][0]
     assert serial.simulations == threads.simulations
     for name in ("mu_pad", "k_fork"):
         assert threads.estimates[name] == pytest.approx(serial.estimates[name], rel=1e-10)
@@ -88,10 +102,19 @@ def test_two_workers_fit_what_one_fits(fork_fit):
 
 def test_the_fitted_run_starts_from_the_fitted_parameters_equilibrium(fork_fit):
     # the model that ran the optimum saw other trials' k_fork first
-    cal = fork_fit[2]
+    cal = fork_fit[2][0]
     fresh = braking.BrakingModel(cal.parameters).static_equilibrium()
     assert np.array_equal(cal.result.equilibrium.q, fresh.q)
     assert cal.parameters.values["k_fork"] == cal.estimates["k_fork"]
+
+
+def test_a_mu_pad_column_keeps_the_trial_points_equilibrium_on_any_thread(fork_fit):
+    # each Jacobian's mu_pad column leaves the equilibrium as it was: solved
+    # at most once per trial point and k_fork column, serially and on the
+    # threads (whose models take the trial point's from the calling thread's)
+    (serial, serial_solves), (threads, thread_solves) = fork_fit[1], fork_fit[2]
+    assert serial_solves < serial.simulations
+    assert thread_solves <= serial_solves
 
 
 @pytest.mark.parametrize("workers", [0, -1, 1.5, True])

@@ -497,6 +497,8 @@ class _Problem:
         self.simulations = 0
         self._count = threading.Lock()
         self._local = threading.local()  # .model: this thread's
+        self._caller = threading.get_ident()  # the thread that runs least_squares
+        self._caller_model = None
 
     def filtered(self, values):
         """A signal through the low-pass (as it is without one)."""
@@ -512,11 +514,16 @@ class _Problem:
         return float(np.sum(self.filtered(impulse) ** 2))
 
     def _model(self, params):
+        """This thread's model with ``params``; a worker thread's takes the
+        equilibrium of the trial point (the calling thread's model) where
+        its column's change leaves it as it was."""
         model = getattr(self._local, "model", None)
         if model is None:
             model = self._local.model = BrakingModel(params, road=self.road)
-        else:
-            model.set_parameters(params)
+            if threading.get_ident() == self._caller:
+                self._caller_model = model
+        trial_point = () if self._caller_model in (None, model) else (self._caller_model,)
+        model.set_parameters(params, equilibria_from=trial_point)
         return model
 
     def simulate(self, x):

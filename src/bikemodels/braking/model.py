@@ -164,41 +164,50 @@ class BrakingModel:
         points = self.native.evaluate("points", q=np.zeros(self.n), p=self.p)
         return float(points[self.native.output_slots("points")["total_mass"]])  # kg
 
-    def set_parameters(self, parameters: BrakingParameters):
+    def set_parameters(self, parameters: BrakingParameters, equilibria_from=()):
         """Give the model another parameter set in place (the compiled model
         and the road stay): what a calibration's trials do instead of
         building a model each.
 
-        The static equilibrium solved for the old set is kept when the new
-        set leaves its equations unchanged there: the standstill
-        accelerations and the loop closures at the solved coordinates, and
-        the rest posture the solve starts from, equal bit for bit (a damper,
-        the brake hardware: they act through speeds and pressures, zero at
-        standstill). Any other change (a spring, a mass, the geometry)
-        solves it again at the next :meth:`static_equilibrium`. A model
-        given new parameters is one thread's: give each thread its own.
+        The static equilibrium solved for the old set (or one another model
+        of ``equilibria_from`` solved) is kept when the new set leaves its
+        equations unchanged there: the standstill accelerations and the loop
+        closures at the solved coordinates, and the rest posture the solve
+        starts from, equal bit for bit (a damper, the brake hardware: they
+        act through speeds and pressures, zero at standstill). Any other
+        change (a spring, a mass, the geometry) solves it again at the next
+        :meth:`static_equilibrium`. A model given new parameters is one
+        thread's: give each thread its own.
 
         Parameters
         ----------
         parameters : ~bikemodels.braking.parameters.BrakingParameters
             The new set (for this compiled model: every slot set).
+        equilibria_from : sequence of BrakingModel, optional
+            Models on the same road whose solved equilibria are tried too,
+            after this model's own (a calibration's threads take the trial
+            point's from the model that ran it); only read.
 
         Raises
         ------
         ~bikemodels.errors.ParameterError
-            Naming ``parameters`` when of the wrong type, or the slot it lacks.
+            Naming ``parameters`` when of the wrong type, or the slot it lacks;
+            ``equilibria_from`` for a model on another road.
         """
         if not isinstance(parameters, BrakingParameters):
             raise ParameterError("parameters", f"must be BrakingParameters (assemble(...)), "
                                                f"got {type(parameters).__name__}")
+        others = list(equilibria_from)
+        if any(not isinstance(m, BrakingModel) or m.road is not self.road for m in others):
+            raise ParameterError("equilibria_from", "must be BrakingModels on this model's road")
         p = parameters.to_array(self.parameter_names)
-        old = self._static
+        key = p.tobytes()
+        solved = [self._static] + [m._static for m in others]  # (key, q, signature) or None
         self.parameters, self._pv, self.p = parameters, parameters.values, p
         self.total_mass = self._total_mass()
-        if old is not None and old[0] != p.tobytes():
-            self._static = None
-            if self._static_signature(old[1]) == old[2]:
-                self._static = (p.tobytes(), old[1], old[2])
+        self._static = next(((key, q, signature) for old, q, signature
+                             in filter(None, solved)
+                             if old == key or self._static_signature(q) == signature), None)
 
     def _static_signature(self, q):
         """What the static solve sees at q: the standstill accelerations, the
