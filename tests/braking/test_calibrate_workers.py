@@ -112,7 +112,7 @@ def test_a_mu_pad_column_keeps_the_trial_points_equilibrium_on_any_thread(fork_f
     # each Jacobian's mu_pad column leaves the equilibrium as it was: solved
     # at most once per trial point and k_fork column, serially and on the
     # threads (whose models take the trial point's from the calling thread's)
-    (serial, serial_solves), (threads, thread_solves) = fork_fit[1], fork_fit[2]
+    (serial, serial_solves), thread_solves = fork_fit[1], fork_fit[2][1]
     assert serial_solves < serial.simulations
     assert thread_solves <= serial_solves
 
