@@ -19,10 +19,7 @@ import pytest
 import bikemodels
 
 # Modules whose docstrings are being written; remove each when done.
-NOT_YET = {
-    "bikemodels.braking.calibration",
-    "bikemodels.braking.measurement",
-}
+NOT_YET: set = set()
 SECTION = re.compile(r"^(Parameters|Returns)\n-{3,}$", re.MULTILINE)
 
 
