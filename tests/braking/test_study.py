@@ -9,7 +9,9 @@ import pytest
 
 from bikemodels import braking
 from bikemodels.braking.inputs import expand_pressure_specs
-from bikemodels.braking.rider_sample import (MARKET_FRAME_SIZES, frame_size_for, sample_riders)
+from bikemodels.braking.parameters import assemble
+from bikemodels.braking.rider_sample import (MARKET_FRAME_SIZES, draw_riders, frame_size_for,
+                                             sample_riders)
 from bikemodels.braking.riders import rider, rider_names
 from bikemodels.braking.studies import OUTCOMES
 from bikemodels.errors import BikemodelsError
@@ -109,6 +111,23 @@ def test_a_study_of_sampled_riders():
     assert list(res.frame["rider"]) == ["sample11_0", "sample11_1"]
     drawn = sample_riders(2, seed=11)
     assert list(res.frame["stature"]) == [r.stature for r in drawn]
+
+
+def test_a_drawn_rider_who_cannot_reach_the_pedals_is_drawn_again():
+    """Seed 26's 12 riders: number 5's first draw (a long inseam on short de
+    Leva legs) could not reach the pedals; it is drawn again, so all 12 sit
+    on their bike and the count says so."""
+    drawn = draw_riders(12, seed=26)
+    assert drawn.redraws >= 1
+    assert len(drawn.riders) == 12
+    for r in drawn.riders:
+        assemble(r)  # raises ParameterError('saddle_height') for one that cannot sit
+    assert draw_riders(12, seed=26) == drawn  # the redraws too repeat by seed
+
+
+def test_a_study_of_sampled_riders_reports_its_redraws():
+    res = braking.study("sample:12:26", "worst", [15], "trapezoid:300,60,0.5")
+    assert res.redraws >= 1 and res.failed.empty
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -15,7 +15,8 @@ peak deceleration [m/s^2], peak pitch rate [rad/s], peak rear lift height
 
 --riders: the shipped riders (all, the default: test_rider and the ANSUR II
 5th/50th/95th percentile men and women), names or rider TOML files, or
-sample:N[:SEED], N riders drawn from ANSUR II (bikemodels.braking.rider_sample).
+sample:N[:SEED], N riders drawn from ANSUR II (bikemodels.braking.rider_sample;
+a drawn rider who cannot sit on the bike is drawn again, counted on stderr).
 --frames: frame TOML files, each an axis value (default: the test bike
 scaled to each rider's frame size). --pressure: as for ``bikemodels brake``,
 several separated by ';', and any trapezoid field a range LO..HI/N (N
@@ -110,6 +111,9 @@ def run_cli(args) -> int:
         write_result(_text(res.frame, args.format), made)
     if made:
         sys.stderr.write(f"plot written to {args.plot}\n")
+    if res.redraws:
+        sys.stderr.write(f"bikemodels brake-study: {res.redraws} sampled rider(s) could not sit "
+                         f"on the bike (pedals or grips out of reach) and were drawn again\n")
     failed = res.failed
     if len(failed):
         sys.stderr.write(f"bikemodels brake-study: {len(failed)} of {len(res.frame)} runs "

@@ -679,11 +679,7 @@ def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip
             raise ParameterError("passive", f"missing {missing}")
         passive = {k: limits.check("passive_rider", k, v) for k, v in passive.items()}
     g, slope = limits.check("model", "g", g), limits.check("model", "slope", slope)
-    frame = load_frame() if frame is None else frame
-    notes = []
-    if fit_frame_size and abs(frame.frame_size - rider.frame_size) > 1e-9:
-        frame = frame.scaled_to(rider.frame_size)
-        notes.append(f"frame scaled from {frame.name}")
+    frame, notes = _fitted_frame(rider, frame, fit_frame_size)
     v = dict(frame.values)
     v.update(load_passive_rider() if passive is None else passive)
     v.update(load_brake() if brake is None else load_brake(brake))
@@ -692,13 +688,61 @@ def assemble(rider: Rider | str = "test_rider", frame: Frame | None = None, grip
     v.update(rider.segments())
     v.update(g=float(g), slope=float(slope), psi_pelvis=rider.pelvis_angle,
              psi_hand=rider.hand_angle, psi_foot=rider.foot_angle)
-    # saddle height: B -> G along the frame's seat line
+    _set_saddle(v, rider)
+    posture = solve_posture(v, rider)
+    return BrakingParameters(_relaxed_in(v, posture), frame, rider, grip, posture, notes)
+
+
+def seated_posture(rider: Rider, frame: Frame | None = None, fit_frame_size=True) -> Posture:
+    """The relaxed posture of ``rider`` on ``frame``, as :func:`assemble`
+    solves it, without the tyres, brake and spring-dampers (which do not
+    enter it): whether the rider can sit on the bike at all.
+
+    Parameters
+    ----------
+    rider : ~bikemodels.braking.riders.Rider
+        The rider.
+    frame : Frame, optional
+        Default the test bike, scaled to the rider's frame size as
+        ``fit_frame_size`` says (as for :func:`assemble`).
+    fit_frame_size : bool, optional
+        Scale the frame to the rider (True) or keep it.
+
+    Returns
+    -------
+    Posture
+
+    Raises
+    ------
+    ~bikemodels.errors.ParameterError
+        As :func:`solve_posture`: naming ``saddle_height`` (the pedals are
+        out of reach), ``handlebar`` or ``pedal``.
+    """
+    frame, _ = _fitted_frame(rider, frame, fit_frame_size)
+    v = dict(frame.values)
+    v.update(rider.segments())
+    v.update(psi_pelvis=rider.pelvis_angle, psi_hand=rider.hand_angle,
+             psi_foot=rider.foot_angle)
+    _set_saddle(v, rider)
+    return solve_posture(v, rider)
+
+
+def _fitted_frame(rider, frame, fit_frame_size):
+    """(frame, notes): ``frame`` (default the test bike) scaled to the rider's size if asked."""
+    frame = load_frame() if frame is None else frame
+    notes = []
+    if fit_frame_size and abs(frame.frame_size - rider.frame_size) > 1e-9:
+        frame = frame.scaled_to(rider.frame_size)
+        notes.append(f"frame scaled from {frame.name}")
+    return frame, notes
+
+
+def _set_saddle(v, rider):
+    """Move the saddle G in ``v`` to the rider's height: B -> G along the frame's seat line."""
     height = rider.saddle_height if rider.saddle_height is not None else 0.9 * rider.inseam
     bg = np.array([v["G_x"] - v["B_x"], v["G_z"] - v["B_z"]])
     g_new = np.array([v["B_x"], v["B_z"]]) + height * bg / np.linalg.norm(bg)
     v["G_x"], v["G_z"] = float(g_new[0]), float(g_new[1])
-    posture = solve_posture(v, rider)
-    return BrakingParameters(_relaxed_in(v, posture), frame, rider, grip, posture, notes)
 
 
 def _relaxed_in(values, posture) -> dict:

@@ -24,6 +24,15 @@ normal distribution in (stature, ln mass, inseam) of that sex:
 
 Draws outside the rider limits (limits.py: stature 1.0-2.3 m, mass
 30-200 kg, inseam 0.5-1.2 m; beyond 4 standard deviations) are drawn again.
+So is a rider who cannot sit on the bike (rejection sampling): one whose
+relaxed posture on the test bike at the rider's frame size cannot be solved
+(parameters.seated_posture), about 1 draw in 400, nearly always a long
+inseam on short de Leva legs, so that the saddle at 0.9 x inseam puts the
+pedal out of reach. All draws come from one generator seeded by SEED: the
+first draw of each sex as one batch, then the redraws in rounds, so the
+same seed gives the same riders, and a rider that sits at the first draw
+is the same whether or not others were drawn again. The number of redraws
+is :attr:`RiderSample.redraws` (and the study's, the command's stderr).
 The frame size follows the sizing rule of the shipped riders (Maier et al.
 2017 section 2.4.1 and Table 1): 0.66 x inseam, then the nearest size of
 Table 1 (:data:`MARKET_FRAME_SIZES`; the paper picked 50 cm for the 5th
@@ -34,11 +43,13 @@ is 0.9 x inseam, as for the named riders (riders.py).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ParameterError
 from . import limits
+from .parameters import load_frame, seated_posture
 from .riders import Rider, rider
 
 #: Frame sizes [m] on the paper's market (Table 1 of Maier et al. 2017).
@@ -54,6 +65,18 @@ CORRELATIONS = {
 }
 VARIABLES = ("stature", "log_mass", "inseam")
 MAX_SAMPLE = 1_000_000
+#: Rounds of redraws before giving up: one in ~400 draws cannot sit, so a
+#: second round nearly always ends it; 100 only if the bike fits no one.
+MAX_REDRAW_ROUNDS = 100
+
+
+@dataclass(frozen=True)
+class RiderSample:
+    """``riders``: the N riders drawn; ``redraws``: how many draws were
+    rejected because the rider could not sit on the bike (each drawn again)."""
+
+    riders: list
+    redraws: int
 
 
 def frame_size_for(inseam: float) -> float:
@@ -78,21 +101,43 @@ def distribution(sex: str):
 
 def sample_riders(n: int, seed: int = 0) -> list[Rider]:
     """``n`` riders drawn as the module docstring says; the same for the same seed."""
+    return draw_riders(n, seed).riders
+
+
+def draw_riders(n: int, seed: int = 0) -> RiderSample:
+    """:func:`sample_riders` with the count of the riders drawn again."""
     _check_sample(n, seed)
     rng = np.random.default_rng(seed)
     sexes = np.where(rng.random(n) < 0.5, "male", "female")
+    todo = {sex: np.nonzero(sexes == sex)[0] for sex in ("male", "female")}
+    shapes = {sex: distribution(sex) for sex in todo}
+    bike = load_frame()  # read once: each rider is seated on it scaled to their size
     out = [None] * n
-    for sex in ("male", "female"):
-        mean, cov = distribution(sex)
-        index = np.nonzero(sexes == sex)[0]
-        draws = _draw_within_limits(rng, mean, cov, len(index))
-        for k, (stature, log_mass, inseam) in zip(index, draws):
-            out[k] = Rider(name=f"sample{seed}_{k}", sex=sex, stature=float(stature),
-                           mass=float(math.exp(log_mass)), inseam=float(inseam),
-                           frame_size=frame_size_for(inseam),
-                           source=f"drawn from ANSUR II {sex} sizes (rider_sample.py), "
-                                  f"seed {seed}, number {k}")
-    return out
+    redraws = -n  # the first round draws each rider once: not a redraw
+    for _ in range(MAX_REDRAW_ROUNDS):
+        redraws += sum(len(index) for index in todo.values())
+        for sex, index in todo.items():
+            draws = _draw_within_limits(rng, *shapes[sex], len(index))
+            for k, (stature, log_mass, inseam) in zip(index, draws):
+                out[k] = Rider(name=f"sample{seed}_{k}", sex=sex, stature=float(stature),
+                               mass=float(math.exp(log_mass)), inseam=float(inseam),
+                               frame_size=frame_size_for(inseam),
+                               source=f"drawn from ANSUR II {sex} sizes (rider_sample.py), "
+                                      f"seed {seed}, number {k}")
+            todo[sex] = np.array([k for k in index if not _can_sit(out[k], bike)], dtype=int)
+        if not any(len(index) for index in todo.values()):
+            return RiderSample(out, redraws)
+    raise ParameterError("riders", f"{sum(len(i) for i in todo.values())} drawn riders still "
+                                   f"cannot sit on the bike after {MAX_REDRAW_ROUNDS} "
+                                   f"redraws each (parameters.seated_posture)")
+
+
+def _can_sit(r: Rider, bike) -> bool:
+    try:
+        seated_posture(r, bike)
+    except ParameterError:  # the pedals or the grips out of reach
+        return False
+    return True
 
 
 def _check_sample(n, seed):

@@ -82,6 +82,9 @@ class StudyResult:
     where: str
     runs: list = field(default_factory=list, repr=False)  # the StudyRun of each row
     sampled: bool = False  # riders drawn by sample:N (rider_sample.py)
+    #: sampled riders drawn again because they could not sit on the bike
+    #: (rider_sample.draw_riders); 0 for named riders
+    redraws: int = 0
 
     @property
     def failed(self) -> pd.DataFrame:
@@ -100,9 +103,10 @@ def outcome_of(events: dict, ended_by: str) -> str:
 
 
 def run_chunk(runs: list) -> list:
-    """The result columns (RESULT_COLUMNS, as a dict) of each run; what a
-    Dask worker runs. A run that raises is a row with its error; the model
-    of one rider, frame and grip is built once per chunk."""
+    """The result columns of each run, a tuple in RESULT_COLUMNS' order
+    (compact to pickle and to hold); what a Dask worker runs. A run that
+    raises is a row with its error; the model of one rider, frame and grip
+    is built once per chunk."""
     models = {}
     rows = []
     for r in runs:
@@ -125,14 +129,14 @@ def run_chunk(runs: list) -> list:
             row[name] = np.nan if value is None else value
         row["wall_time"] = res.stats["wall_time"]
         row["error"] = ""
-        rows.append(row)
+        rows.append(tuple(row[name] for name in RESULT_COLUMNS))
     return rows
 
 
-def failed_row(reason: str) -> dict:
+def failed_row(reason: str) -> tuple:
     row = {name: np.nan for name in RESULT_COLUMNS}
     row.update(outcome="", ended_by="", error=reason)
-    return row
+    return tuple(row[name] for name in RESULT_COLUMNS)
 
 
 def resolve_riders(spec) -> list[Rider]:
@@ -275,7 +279,11 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
                               f"{len(frame_list)} frames x {len(grip_list)} grips x "
                               f"{len(speed_list)} speeds x {len(specs)} pressure "
                               f"inputs); at most {MAX_RUNS:,} (studies.MAX_RUNS)")
-    rider_list = resolve_riders(riders) if rider_list is None else rider_list
+    redraws = 0
+    if rider_list is None:
+        from .rider_sample import draw_riders
+        drawn = draw_riders(*sample)
+        rider_list, redraws = drawn.riders, drawn.redraws
     pressure_list = read_pressures(specs)
     if road is None:
         road_label, road_profile = "", None
@@ -295,7 +303,7 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
         part = outcome.results[k]
         rows.extend(part if part is not None else [failed_row(failures[k])] * len(c))
     return StudyResult(_table(runs, rows), time.perf_counter() - t0, outcome.where, runs,
-                       sampled=sample is not None)
+                       sampled=sample is not None, redraws=redraws)
 
 
 def _table(runs, rows) -> pd.DataFrame:
