@@ -10,8 +10,10 @@ The springs are relaxed in that posture (rest angles and lengths).
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -52,10 +54,23 @@ GRIP_NAMES = tuple(tyre.GRIPS)
 
 def _read_toml(path, table):
     path = file_path(path)
-    data = read_toml(path)
+    try:
+        stamp = os.stat(path)
+    except OSError:
+        data = read_toml(path)  # its named error
+    else:
+        data = _parsed_toml(path, stamp.st_mtime_ns, stamp.st_size)
     if table not in data or not isinstance(data[table], dict):
         raise FileFormatError(path, None, f"expected a [{table}] table")
-    return path, data[table]
+    return path, dict(data[table])
+
+
+@lru_cache(maxsize=64)
+def _parsed_toml(path, mtime_ns, size):
+    """read_toml(path), once for each version of the file (its stamp): every
+    model built (one per sampled rider in a study) read the same shipped
+    files again, half of assemble's time."""
+    return read_toml(path)
 
 
 def _line_of(path, key):
@@ -553,7 +568,19 @@ def tyre_values(grip="good", tir=None) -> dict:
     """
     if not isinstance(grip, str) or grip not in tyre.GRIPS:
         raise ParameterError("grip", f"unknown grip {grip!r}; known: {', '.join(tyre.GRIPS)}")
-    props = tyre.load_bicycle_tyre() if tir is None else tyre.read_tir(tir)
+    if tir is None:
+        return dict(_shipped_tyre_values(grip))
+    return _tyre_values(grip, tyre.read_tir(tir))
+
+
+@lru_cache(maxsize=None)
+def _shipped_tyre_values(grip):
+    """The shipped tyre's slots, read and fitted once per grip (a package file)."""
+    return _tyre_values(grip, tyre.load_bicycle_tyre())
+
+
+def _tyre_values(grip, props) -> dict:
+    """tyre_values of the read tyre ``props``."""
     mf = tyre.MagicFormula(props)
     c = mf.coefficients
     if mf.version != "5.2" and c["LMUV"] != 0.0:  # (MF 5.2 has no LMUV term)
@@ -584,7 +611,7 @@ def tyre_values(grip="good", tir=None) -> dict:
         # kinematic slip (here within the relaxation floor sigma_min)
         warnings.warn(f"{props.path}: no relaxation data (PTX1..3 = 0 or no "
                       "LONGITUDINAL_STIFFNESS): the braking model's transient slip follows "
-                      "the kinematic slip within sigma_min", tyre.TyreFileWarning, stacklevel=3)
+                      "the kinematic slip within sigma_min", tyre.TyreFileWarning, stacklevel=4)
     scaling = tyre.grip_scaling(mf, grip)
     out.update({k: float(scaling[k]) for k in ("LMUX", "LKX", "LEX", "LCX")})
     return out
