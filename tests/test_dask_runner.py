@@ -9,6 +9,7 @@ import os
 
 import pytest
 
+from bikemodels import dask_runner
 from bikemodels.dask_runner import RunOutcome, TaskFailure, check_cluster_options, run_tasks
 from bikemodels.errors import BikemodelsError
 
@@ -46,9 +47,13 @@ def test_in_process_keeps_order_and_every_other_result_when_one_fails():
     assert seen == [(k, 6) for k in range(1, 7)]
 
 
-def test_local_cluster_returns_every_result_although_a_worker_died(tmp_path):
+def test_local_cluster_returns_every_result_although_a_worker_died(tmp_path, monkeypatch):
     """The first task kills its worker; Dask reschedules it on a live worker
-    and every product comes back, in argument order."""
+    and every product comes back, in argument order. Two tasks in flight at
+    a time, so the rest are submitted as results come back."""
+    monkeypatch.setattr(dask_runner, "IN_FLIGHT_PER_THREAD", 1)
+    monkeypatch.setattr(dask_runner, "MIN_IN_FLIGHT", 1)
+    assert dask_runner.in_flight(2) == 2 < len(ARGUMENTS)
     marker = tmp_path / "died"
     seen = []
     outcome = run_tasks(KillWorkerOnce(marker), ARGUMENTS, workers=2,

@@ -15,7 +15,10 @@ every other result is kept.
 
 Each task's arguments travel with the task, never scattered
 (``client.scatter``): scattered data lives on one worker only, and a worker
-that died took it along, failing every task that needed it.
+that died took it along, failing every task that needed it. At most
+:func:`in_flight` tasks are submitted at a time, the next as one finishes:
+the client and the scheduler hold a window of tasks, not a study of 10^5
+(each task's state and pickled arguments, a few kB, for the whole run).
 """
 from __future__ import annotations
 
@@ -24,6 +27,10 @@ from dataclasses import dataclass, field
 from .errors import BikemodelsError
 
 MAX_WORKERS = 256
+#: Tasks submitted per worker thread ahead of the results: enough to keep
+#: every thread busy while a result travels back and the next is sent.
+IN_FLIGHT_PER_THREAD = 4
+MIN_IN_FLIGHT = 256  # a scheduler whose workers are still joining gets this many
 
 
 @dataclass
@@ -115,16 +122,28 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
             client = Client(cluster)
             where = f"local cluster of {workers} workers"
         with client:
-            futures = {client.submit(task, *args, retries=retries, pure=False): k
-                       for k, args in enumerate(arguments)}
             outcome = RunOutcome([None] * len(arguments), where=where)
+            queue = iter(enumerate(arguments))
+            futures = {}
+            running = as_completed()
+
+            def submit_next():
+                for k, args in queue:  # the next one, if any
+                    fut = client.submit(task, *args, retries=retries, pure=False)
+                    futures[fut] = k
+                    running.add(fut)
+                    return
+
+            for _ in range(in_flight(sum(client.nthreads().values()))):
+                submit_next()
             done = 0
-            for fut in as_completed(futures):
+            for fut in running:
                 k = futures.pop(fut)  # dropped: the cluster may forget it once read
                 try:
                     outcome.results[k] = fut.result()
                 except Exception as exc:  # noqa: BLE001 - failed after its retries: keep the rest
                     outcome.failures.append(TaskFailure(k, _reason(exc)))
+                submit_next()
                 done += 1
                 progress(done, len(arguments))
         outcome.failures.sort(key=lambda f: f.index)
@@ -132,6 +151,11 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def in_flight(threads: int) -> int:
+    """How many tasks are submitted ahead of the results on ``threads`` worker threads."""
+    return max(IN_FLIGHT_PER_THREAD * threads, MIN_IN_FLIGHT)
 
 
 def _reason(exc):

@@ -43,6 +43,10 @@ def test_a_faster_pressure_rise_stops_sooner_and_pitches_harder(in_process):
         assert fast["peak_pitch_rate"] > slow["peak_pitch_rate"]
 
 
+# ~5 s on 2 cores, nearly all the cluster's start and its workers importing
+# the model, which no smaller study saves; the default suite kills a worker
+# of the shared runner (tests/test_dask_runner.py), in 2-3 s
+@pytest.mark.slow
 def test_two_workers_return_every_row_although_a_worker_is_killed_mid_run(in_process):
     """A worker process is killed (SIGKILL) when the first run is back; Dask
     reruns what it held and the table equals the in-process one."""
