@@ -97,8 +97,7 @@ def _in_process(task, arguments, progress):
 
 def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_timeout):
     try:
-        import dask
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, as_completed
     except ImportError as exc:
         raise BikemodelsError("--workers/--scheduler need Dask: "
                               "pip install 'bikemodels[sweep]'") from exc
@@ -113,12 +112,7 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
                 raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
             where = f"scheduler {scheduler}"
         else:
-            # no statistical profiler in the workers: it serves the dashboard
-            # (off here) and cost ~10 % of a braking run's CPU (bench_study)
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=None,
-                                       silence_logs=50)
+            cluster = local_cluster(workers)
             client = Client(cluster)
             where = f"local cluster of {workers} workers"
         with client:
@@ -156,6 +150,30 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
 def in_flight(threads: int) -> int:
     """How many tasks are submitted ahead of the results on ``threads`` worker threads."""
     return max(IN_FLIGHT_PER_THREAD * threads, MIN_IN_FLIGHT)
+
+
+#: Dask settings of the local cluster. No statistical profiler in the
+#: workers: it serves the dashboard (off here) and cost ~10 % of a braking
+#: run's CPU. The event loop's tick (a blocked-loop diagnostic, every 20 ms),
+#: the workers' memory check (100 ms) and the system monitor (500 ms, the
+#: dashboard's figures) at 1 s, 1 s and 5 s: an idle 2-worker cluster then
+#: costs ~0.014 instead of ~0.08 of a core (client and workers; bench_study).
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
+
+def local_cluster(workers: int):
+    """The LocalCluster of ``--workers N``: N single-threaded worker
+    processes with :data:`LOCAL_CLUSTER_CONFIG` (passed on to them), no dashboard."""
+    import dask
+    from dask.distributed import LocalCluster
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=50)
 
 
 def _reason(exc):

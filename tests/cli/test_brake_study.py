@@ -82,6 +82,19 @@ def test_a_run_that_fails_is_its_row_and_the_others_are_kept(tmp_path, run_bikem
     assert float(table["stopping_distance"][0]) > 0
 
 
+def test_sampled_riders_who_cannot_sit_are_drawn_again_and_counted(capsys):
+    """Seed 26 first draws a rider who cannot reach the pedals
+    (tests/braking/test_study.py): no failed row, the redraw on stderr."""
+    from bikemodels.cli import main
+
+    code = main(["brake-study", "--riders", "sample:12:26", "--grips", "worst", "--speeds", "15",
+                 "--pressure", "trapezoid:300,60,0.5", "--format", "csv", "--quiet"])
+    captured = capsys.readouterr()
+    assert code == 0
+    assert "sampled rider(s) could not sit on the bike" in captured.err
+    assert "failed" not in captured.err and len(captured.out.splitlines()) == 13
+
+
 def test_table_and_parquet(tmp_path, run_bikemodels):
     args = ["brake-study", "--riders", "female_p50", "--grips", "good", "--speeds", "15",
             "--pressure", "trapezoid:300,60,0.5", "--quiet"]
