@@ -122,11 +122,11 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
             running = as_completed()
 
             def submit_next():
-                for k, args in queue:  # the next one, if any
-                    fut = client.submit(task, *args, retries=retries, pure=False)
-                    futures[fut] = k
+                item = next(queue, None)
+                if item is not None:
+                    fut = client.submit(task, *item[1], retries=retries, pure=False)
+                    futures[fut] = item[0]
                     running.add(fut)
-                    return
 
             for _ in range(in_flight(sum(client.nthreads().values()))):
                 submit_next()
@@ -157,7 +157,8 @@ def in_flight(threads: int) -> int:
 #: run's CPU. The event loop's tick (a blocked-loop diagnostic, every 20 ms),
 #: the workers' memory check (100 ms) and the system monitor (500 ms, the
 #: dashboard's figures) at 1 s, 1 s and 5 s: an idle 2-worker cluster then
-#: costs ~0.014 instead of ~0.08 of a core (client and workers; bench_study).
+#: costs ~0.014 instead of ~0.08 of a core (client and workers, getrusage
+#: over 6 s idle), a share the runs on 2 cores got back.
 LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",

@@ -113,9 +113,8 @@ def draw_riders(n: int, seed: int = 0) -> RiderSample:
     shapes = {sex: distribution(sex) for sex in todo}
     bike = load_frame()  # read once: each rider is seated on it scaled to their size
     out = [None] * n
-    redraws = -n  # the first round draws each rider once: not a redraw
+    redraws = 0
     for _ in range(MAX_REDRAW_ROUNDS):
-        redraws += sum(len(index) for index in todo.values())
         for sex, index in todo.items():
             draws = _draw_within_limits(rng, *shapes[sex], len(index))
             for k, (stature, log_mass, inseam) in zip(index, draws):
@@ -125,11 +124,13 @@ def draw_riders(n: int, seed: int = 0) -> RiderSample:
                                source=f"drawn from ANSUR II {sex} sizes (rider_sample.py), "
                                       f"seed {seed}, number {k}")
             todo[sex] = np.array([k for k in index if not _can_sit(out[k], bike)], dtype=int)
-        if not any(len(index) for index in todo.values()):
+        rejected = sum(len(index) for index in todo.values())
+        if not rejected:
             return RiderSample(out, redraws)
-    raise ParameterError("riders", f"{sum(len(i) for i in todo.values())} drawn riders still "
-                                   f"cannot sit on the bike after {MAX_REDRAW_ROUNDS} "
-                                   f"redraws each (parameters.seated_posture)")
+        redraws += rejected  # each drawn again in the next round
+    raise ParameterError("riders", f"{rejected} drawn riders still cannot sit on the bike "
+                                   f"after {MAX_REDRAW_ROUNDS} rounds of redraws "
+                                   f"(parameters.seated_posture)")
 
 
 def _can_sit(r: Rider, bike) -> bool:
