@@ -26,13 +26,15 @@ Draws outside the rider limits (limits.py: stature 1.0-2.3 m, mass
 30-200 kg, inseam 0.5-1.2 m; beyond 4 standard deviations) are drawn again.
 So is a rider who cannot sit on the bike (rejection sampling): one whose
 relaxed posture on the test bike at the rider's frame size cannot be solved
-(parameters.seated_posture), about 1 draw in 400, nearly always a long
+(parameters.seated_posture), 1 draw in 300-400, nearly always a long
 inseam on short de Leva legs, so that the saddle at 0.9 x inseam puts the
 pedal out of reach. All draws come from one generator seeded by SEED: the
 first draw of each sex as one batch, then the redraws in rounds, so the
 same seed gives the same riders, and a rider that sits at the first draw
 is the same whether or not others were drawn again. The number of redraws
 is :attr:`RiderSample.redraws` (and the study's, the command's stderr).
+The check is on the test bike: on frames of a study's own (--frames) a
+drawn rider may still not fit, and that run is a row with its error.
 The frame size follows the sizing rule of the shipped riders (Maier et al.
 2017 section 2.4.1 and Table 1): 0.66 x inseam, then the nearest size of
 Table 1 (:data:`MARKET_FRAME_SIZES`; the paper picked 50 cm for the 5th
@@ -65,7 +67,7 @@ CORRELATIONS = {
 }
 VARIABLES = ("stature", "log_mass", "inseam")
 MAX_SAMPLE = 1_000_000
-#: Rounds of redraws before giving up: one in ~400 draws cannot sit, so a
+#: Rounds of redraws before giving up: one in 300-400 draws cannot sit, so a
 #: second round nearly always ends it; 100 only if the bike fits no one.
 MAX_REDRAW_ROUNDS = 100
 
