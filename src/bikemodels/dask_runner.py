@@ -15,7 +15,10 @@ every other result is kept.
 
 Each task's arguments travel with the task, never scattered
 (``client.scatter``): scattered data lives on one worker only, and a worker
-that died took it along, failing every task that needed it.
+that died took it along, failing every task that needed it. At most
+:func:`in_flight` tasks are submitted at a time, the next as one finishes:
+the client and the scheduler hold a window of tasks, not a study of 10^5
+(each task's state and pickled arguments, a few kB, for the whole run).
 """
 from __future__ import annotations
 
@@ -24,6 +27,10 @@ from dataclasses import dataclass, field
 from .errors import BikemodelsError
 
 MAX_WORKERS = 256
+#: Tasks submitted per worker thread ahead of the results: enough to keep
+#: every thread busy while a result travels back and the next is sent.
+IN_FLIGHT_PER_THREAD = 4
+MIN_IN_FLIGHT = 256  # a scheduler whose workers are still joining gets this many
 
 
 @dataclass
@@ -132,8 +139,7 @@ def _in_process(task, arguments, progress):
 
 def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_timeout):
     try:
-        import dask
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, as_completed
     except ImportError as exc:
         raise BikemodelsError("--workers/--scheduler need Dask: "
                               "pip install 'bikemodels[sweep]'") from exc
@@ -148,25 +154,32 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
                 raise BikemodelsError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
             where = f"scheduler {scheduler}"
         else:
-            # no statistical profiler in the workers: it serves the dashboard
-            # (off here) and cost ~10 % of a braking run's CPU (bench_study)
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=None,
-                                       silence_logs=50)
+            cluster = local_cluster(workers)
             client = Client(cluster)
             where = f"local cluster of {workers} workers"
         with client:
-            futures = {client.submit(task, *args, retries=retries, pure=False): k
-                       for k, args in enumerate(arguments)}
             outcome = RunOutcome([None] * len(arguments), where=where)
+            queue = iter(enumerate(arguments))
+            futures = {}
+            running = as_completed()
+
+            def submit_next():
+                item = next(queue, None)
+                if item is not None:
+                    fut = client.submit(task, *item[1], retries=retries, pure=False)
+                    futures[fut] = item[0]
+                    running.add(fut)
+
+            for _ in range(in_flight(sum(client.nthreads().values()))):
+                submit_next()
             done = 0
-            for fut in as_completed(futures):
+            for fut in running:
                 k = futures.pop(fut)  # dropped: the cluster may forget it once read
                 try:
                     outcome.results[k] = fut.result()
                 except Exception as exc:  # noqa: BLE001 - failed after its retries: keep the rest
                     outcome.failures.append(TaskFailure(k, _reason(exc)))
+                submit_next()
                 done += 1
                 progress(done, len(arguments))
         outcome.failures.sort(key=lambda f: f.index)
@@ -174,6 +187,36 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def in_flight(threads: int) -> int:
+    """How many tasks are submitted ahead of the results on ``threads`` worker threads."""
+    return max(IN_FLIGHT_PER_THREAD * threads, MIN_IN_FLIGHT)
+
+
+#: Dask settings of the local cluster. No statistical profiler in the
+#: workers: it serves the dashboard (off here) and cost ~10 % of a braking
+#: run's CPU. The event loop's tick (a blocked-loop diagnostic, every 20 ms),
+#: the workers' memory check (100 ms) and the system monitor (500 ms, the
+#: dashboard's figures) at 1 s, 1 s and 5 s: an idle 2-worker cluster then
+#: costs ~0.014 instead of ~0.08 of a core (client and workers, getrusage
+#: over 6 s idle), a share the runs on 2 cores got back.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
+
+def local_cluster(workers: int):
+    """The LocalCluster of ``--workers N``: N single-threaded worker
+    processes with :data:`LOCAL_CLUSTER_CONFIG` (passed on to them), no dashboard."""
+    import dask
+    from dask.distributed import LocalCluster
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=50)
 
 
 def _reason(exc):

@@ -9,7 +9,9 @@ import pytest
 
 from bikemodels import braking
 from bikemodels.braking.inputs import expand_pressure_specs
-from bikemodels.braking.rider_sample import (MARKET_FRAME_SIZES, frame_size_for, sample_riders)
+from bikemodels.braking.parameters import assemble
+from bikemodels.braking.rider_sample import (MARKET_FRAME_SIZES, draw_riders, frame_size_for,
+                                             sample_riders)
 from bikemodels.braking.riders import rider, rider_names
 from bikemodels.braking.studies import OUTCOMES
 from bikemodels.errors import BikemodelsError
@@ -41,6 +43,10 @@ def test_a_faster_pressure_rise_stops_sooner_and_pitches_harder(in_process):
         assert fast["peak_pitch_rate"] > slow["peak_pitch_rate"]
 
 
+# ~5 s on 2 cores, nearly all the cluster's start and its workers importing
+# the model, which no smaller study saves; the default suite kills a worker
+# of the shared runner (tests/test_dask_runner.py), in 2-3 s
+@pytest.mark.slow
 def test_two_workers_return_every_row_although_a_worker_is_killed_mid_run(in_process):
     """A worker process is killed (SIGKILL) when the first run is back; Dask
     reruns what it held and the table equals the in-process one."""
@@ -109,6 +115,23 @@ def test_a_study_of_sampled_riders():
     assert list(res.frame["rider"]) == ["sample11_0", "sample11_1"]
     drawn = sample_riders(2, seed=11)
     assert list(res.frame["stature"]) == [r.stature for r in drawn]
+
+
+def test_a_drawn_rider_who_cannot_reach_the_pedals_is_drawn_again():
+    """Seed 26's 12 riders: number 5's first draw (a long inseam on short de
+    Leva legs) could not reach the pedals; it is drawn again, so all 12 sit
+    on their bike and the count says so."""
+    drawn = draw_riders(12, seed=26)
+    assert drawn.redraws >= 1
+    assert len(drawn.riders) == 12
+    for r in drawn.riders:
+        assemble(r)  # raises ParameterError('saddle_height') for one that cannot sit
+    assert draw_riders(12, seed=26) == drawn  # the redraws too repeat by seed
+
+
+def test_a_study_of_sampled_riders_reports_its_redraws():
+    res = braking.study("sample:12:26", "worst", [15], "trapezoid:300,60,0.5")
+    assert res.redraws >= 1 and res.failed.empty
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -99,6 +99,9 @@ class StudyResult:
     where: str
     runs: list = field(default_factory=list, repr=False)  # the StudyRun of each row
     sampled: bool = False  # riders drawn by sample:N (rider_sample.py)
+    #: sampled riders drawn again because they could not sit on the bike
+    #: (rider_sample.draw_riders); 0 for named riders
+    redraws: int = 0
 
     @property
     def failed(self) -> pd.DataFrame:
@@ -143,9 +146,9 @@ def run_chunk(runs: list) -> list:
 
     Returns
     -------
-    list of dict
-        One dict of RESULT_COLUMNS per run, in order (NaN for an event that
-        did not happen).
+    list of tuple
+        One tuple in RESULT_COLUMNS' order per run (compact to pickle and to
+        hold), in order; NaN for an event that did not happen.
     """
     models = {}
     rows = []
@@ -169,11 +172,11 @@ def run_chunk(runs: list) -> list:
             row[name] = np.nan if value is None else value
         row["wall_time"] = res.stats["wall_time"]
         row["error"] = ""
-        rows.append(row)
+        rows.append(tuple(row[name] for name in RESULT_COLUMNS))
     return rows
 
 
-def failed_row(reason: str) -> dict:
+def failed_row(reason: str) -> tuple:
     """The result columns of a run that failed: NaN values, its ``error``.
 
     Parameters
@@ -183,12 +186,12 @@ def failed_row(reason: str) -> dict:
 
     Returns
     -------
-    dict
-        RESULT_COLUMNS -> value.
+    tuple
+        In RESULT_COLUMNS' order.
     """
     row = {name: np.nan for name in RESULT_COLUMNS}
     row.update(outcome="", ended_by="", error=reason)
-    return row
+    return tuple(row[name] for name in RESULT_COLUMNS)
 
 
 def resolve_riders(spec) -> list[Rider]:
@@ -486,7 +489,11 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
                               f"{len(frame_list)} frames x {len(grip_list)} grips x "
                               f"{len(speed_list)} speeds x {len(specs)} pressure "
                               f"inputs); at most {MAX_RUNS:,} (studies.MAX_RUNS)")
-    rider_list = resolve_riders(riders) if rider_list is None else rider_list
+    redraws = 0
+    if rider_list is None:
+        from .rider_sample import draw_riders
+        drawn = draw_riders(*sample)
+        rider_list, redraws = drawn.riders, drawn.redraws
     pressure_list = read_pressures(specs)
     if road is None:
         road_label, road_profile = "", None
@@ -506,7 +513,7 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
         part = outcome.results[k]
         rows.extend(part if part is not None else [failed_row(failures[k])] * len(c))
     return StudyResult(_table(runs, rows), time.perf_counter() - t0, outcome.where, runs,
-                       sampled=sample is not None)
+                       sampled=sample is not None, redraws=redraws)
 
 
 def _table(runs, rows) -> pd.DataFrame:
