@@ -190,7 +190,20 @@ def _on_dask(task, arguments, workers, scheduler, retries, progress, connect_tim
 
 
 def in_flight(threads: int) -> int:
-    """How many tasks are submitted ahead of the results on ``threads`` worker threads."""
+    """How many tasks are submitted ahead of the results.
+
+    Parameters
+    ----------
+    threads : int
+        Worker threads of the cluster.
+
+    Returns
+    -------
+    int
+        IN_FLIGHT_PER_THREAD per thread, at least MIN_IN_FLIGHT: enough to keep
+        every worker busy, few enough that a large study never sits whole in
+        the client and the scheduler.
+    """
     return max(IN_FLIGHT_PER_THREAD * threads, MIN_IN_FLIGHT)
 
 
@@ -210,8 +223,19 @@ LOCAL_CLUSTER_CONFIG = {
 
 
 def local_cluster(workers: int):
-    """The LocalCluster of ``--workers N``: N single-threaded worker
-    processes with :data:`LOCAL_CLUSTER_CONFIG` (passed on to them), no dashboard."""
+    """The LocalCluster of ``--workers N``.
+
+    Parameters
+    ----------
+    workers : int
+        Single-threaded worker processes to start.
+
+    Returns
+    -------
+    dask.distributed.LocalCluster
+        Started with :data:`LOCAL_CLUSTER_CONFIG` (passed on to its workers),
+        no dashboard; the caller closes it.
+    """
     import dask
     from dask.distributed import LocalCluster
     with dask.config.set(LOCAL_CLUSTER_CONFIG):
