@@ -39,8 +39,8 @@ $(VENV)/.installed: $(BIN)/python $(SOURCES) | sundials tbb
 	touch $@
 
 # Tests run against the installed package (the src layout keeps the
-# uncompiled tree off sys.path); the slowest 15 are listed. Symbolic
-# re-derivations and FMU rebuilds are marked slow: `make test-slow` (CI runs it once).
+# uncompiled tree off sys.path); the slowest 15 are listed. The slow ones
+# (symbolic re-derivations, FMU rebuilds, Dask worker kills, long maps) are marked slow: `make test-slow` (CI runs it once).
 # tests/docs open the built site in a browser: `make docs-check` runs them.
 test: install
 	$(BIN)/pytest tests -q -m "not slow" --ignore=tests/docs --durations=15
