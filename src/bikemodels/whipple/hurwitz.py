@@ -81,9 +81,15 @@ def polynomials(M, C1, K0, K2, g) -> Polynomials:
 
     Parameters
     ----------
-    M, C1, K0, K2 : array_like or casadi matrix
-        The Meijaard et al. (2007) matrices (kg m^2, kg m, kg m, kg), 2 x 2 or
-        with leading batch dimensions ``(..., 2, 2)``.
+    M : array_like or casadi matrix
+        Mass matrix of Meijaard et al. (2007) [kg m^2], 2 x 2 or with leading
+        batch dimensions ``(..., 2, 2)``, as are the three below.
+    C1 : array_like or casadi matrix
+        Velocity-sensitivity matrix (multiplied by v) [kg m].
+    K0 : array_like or casadi matrix
+        Gravity-dependent stiffness matrix (multiplied by g) [kg m].
+    K2 : array_like or casadi matrix
+        Velocity-dependent stiffness matrix (multiplied by v^2) [kg].
     g : float
         Gravitational acceleration [m/s^2].
 
