@@ -73,6 +73,20 @@ def test_two_workers_return_every_row_although_a_worker_is_killed_mid_run(in_pro
                                   check_exact=True)
 
 
+def test_a_large_study_gets_larger_chunks_and_the_same_rows(in_process, monkeypatch):
+    """Above MAX_TASKS x CHUNK runs the chunks grow so that there are at most
+    MAX_TASKS tasks (the client's cost is per task); the rows stay the same."""
+    from bikemodels.braking import studies
+
+    monkeypatch.setattr(studies, "CHUNK", 1)
+    monkeypatch.setattr(studies, "MAX_TASKS", 2)
+    totals = []
+    res = braking.study(**RUNS, progress=lambda done, total: totals.append(total))
+    assert set(totals) == {2}  # 4 runs in 2 tasks, not 4
+    columns = [c for c in res.frame.columns if c != "wall_time"]
+    pd.testing.assert_frame_equal(res.frame[columns], in_process.frame[columns])
+
+
 def test_pressure_ranges_expand_to_specs_that_read_back_exactly():
     specs = expand_pressure_specs("trapezoid:300..1500/13,100,1.0")
     assert len(specs) == 13 and specs[0] == "trapezoid:300,100,1.0"

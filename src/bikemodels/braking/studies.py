@@ -49,6 +49,11 @@ MAX_RUNS = 1_000_000
 #: Runs per task: ~0.4 s of work, enough to hide Dask's few ms per task and
 #: small enough to spread a study of a hundred runs over several workers.
 CHUNK = 8
+#: Tasks of a study at most (by default): a larger study gets larger chunks.
+#: The client and scheduler spend ~13 ms of CPU a task (bench_study: 16.8 s
+#: for 10,000 riders in chunks of 8), CPU the 2 workers of a 2-core machine
+#: share; 256 tasks still spread over many workers.
+MAX_TASKS = 256
 OUTCOMES = ("nose-over", "lift and land", "rear lifted", "front lock-up", "stands", "rolling")
 EVENTS = ("front_lockup", "rear_liftoff", "rear_landing", "nose_over")
 SUMMARY = ("stopping_distance", "final_speed", "peak_deceleration", "peak_pitch_rate",
@@ -419,7 +424,7 @@ def pressure_rate(label: str) -> float:
 
 
 def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,100,1.0", *,
-          frames=None, road=None, workers=None, scheduler=None, chunk=CHUNK, retries=3,
+          frames=None, road=None, workers=None, scheduler=None, chunk=None, retries=3,
           progress=None) -> StudyResult:
     """Run every combination of riders x frames x grips x speeds x pressures.
 
@@ -450,7 +455,8 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
     scheduler : str, optional
         Address of a running Dask scheduler.
     chunk : int, optional
-        Runs per task, 1 to 10,000.
+        Runs per task, 1 to 10,000; default :data:`CHUNK`, or more for a study
+        of more than :data:`MAX_TASKS` x CHUNK runs (MAX_TASKS tasks).
     retries : int, optional
         Times a task lost with its worker is retried, 0 to 100.
     progress : callable, optional
@@ -471,7 +477,8 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
         For a study of more than MAX_RUNS runs (before anything runs).
     """
     check_cluster_options(workers, scheduler)
-    for name, value, lo, hi in (("chunk", chunk, 1, 10_000), ("retries", retries, 0, 100)):
+    for name, value, lo, hi in (("chunk", CHUNK if chunk is None else chunk, 1, 10_000),
+                                ("retries", retries, 0, 100)):
         if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
             raise ParameterError(name, f"must be an integer from {lo} to {hi}, got {value!r}")
     grip_list = resolve_grips(grips)
@@ -503,6 +510,8 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
     runs = [StudyRun(r, f, f_label, g, s, p, p_label, road_profile, road_label)
             for r, (f_label, f), g, s, (p_label, p)
             in itertools.product(rider_list, frame_list, grip_list, speed_list, pressure_list)]
+    if chunk is None:
+        chunk = max(CHUNK, -(-len(runs) // MAX_TASKS))
     chunks = [runs[i:i + chunk] for i in range(0, len(runs), chunk)]
     t0 = time.perf_counter()
     outcome = run_tasks(run_chunk, [(c,) for c in chunks], workers=workers,
