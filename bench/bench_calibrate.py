@@ -60,7 +60,8 @@ def measurement(shipped):
     series = braking.PressureSeries(t, np.minimum(t * 300 * BAR, 30 * BAR))
     model = braking.BrakingModel(shipped.with_values(**TRUE))
     result = braking.run(model, braking.Manoeuvre(SPEED, series, sample_rate=RATE, rtol=1e-7,
-                                                  atol=1e-9, stop_at_nose_over=False))
+                                                  atol=1e-9, stop_at_nose_over=False,
+                                                  free_roll=1 / RATE))
     at = result.signals["time"].to_numpy()
     rng = np.random.default_rng(4)
     signals = {n: np.interp(t, at, result.signals[n].to_numpy()) + rng.normal(0, s, t.size)

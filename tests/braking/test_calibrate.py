@@ -31,7 +31,8 @@ def truth(shipped):
     series = braking.PressureSeries(t, np.minimum(t * 400e5, 60e5))  # 400 bar/s to 60 bar
     model = braking.BrakingModel(shipped.with_values(**TRUE))
     result = braking.run(model, braking.Manoeuvre(SPEED, series, sample_rate=500.0, rtol=1e-7,
-                                                  atol=1e-9, stop_at_nose_over=False))
+                                                  atol=1e-9, stop_at_nose_over=False,
+                                                  free_roll=0.002))
     at = result.signals["time"].to_numpy()
     return series, {name: np.interp(t, at, result.signals[name].to_numpy()) for name in NOISE}
 
@@ -141,3 +142,16 @@ def test_parameters_entering_only_as_a_product_are_flagged_as_correlated(shipped
                                 ["mu_pad", "A_piston"], speed=SPEED)
     assert set(cal.unidentifiable) == {"mu_pad", "A_piston"}
     assert abs(cal.correlation[0, 1]) > 0.95
+
+
+def test_the_given_speed_is_the_speed_at_the_start_of_braking(shipped, truth):
+    """A measurement's time 0 is the start of braking and ``speed`` the speed
+    there: the fitted run brakes from it (a free roll before the braking
+    would lose ~0.2 % of it to rolling resistance and bias mu_pad)."""
+    series, signals = truth
+    cal = braking.calibrate(shipped, Measurement(series.time, series, signals),
+                            ["mu_pad"], speed=SPEED)
+    run = cal.result.signals
+    at_braking = float(np.interp(0.0, run["time"], run["vehicle_speed"]))
+    # one sample (2 ms) of rolling before the braking: 2e-5; a 0.2 s free roll 1.7e-3
+    assert at_braking == pytest.approx(SPEED, rel=1e-4)

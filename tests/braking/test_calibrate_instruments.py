@@ -27,7 +27,8 @@ def _run(params, names):
     series = braking.PressureSeries(t, np.minimum(t * 400e5, 60e5))
     result = braking.run(braking.BrakingModel(params),
                          braking.Manoeuvre(SPEED, series, sample_rate=500.0, rtol=1e-7,
-                                           atol=1e-9, stop_at_nose_over=False))
+                                           atol=1e-9, stop_at_nose_over=False,
+                                           free_roll=0.002))
     at = result.signals["time"].to_numpy()
     return series, {n: np.interp(t, at, result.signals[n].to_numpy()) for n in names}
 

@@ -30,7 +30,8 @@ def _measurement(params, noise, seed):
     series = braking.PressureSeries(t, np.minimum(t * 400e5, 60e5))  # 400 bar/s to 60 bar
     result = braking.run(braking.BrakingModel(params),
                          braking.Manoeuvre(SPEED, series, sample_rate=500.0, rtol=1e-7,
-                                           atol=1e-9, stop_at_nose_over=False))
+                                           atol=1e-9, stop_at_nose_over=False,
+                                           free_roll=0.002))
     at = result.signals["time"].to_numpy()
     rng = np.random.default_rng(seed)
     return Measurement(t, series, {n: np.interp(t, at, result.signals[n].to_numpy())

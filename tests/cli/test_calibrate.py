@@ -19,7 +19,8 @@ def measurement(tmp_path_factory):
     pressure = np.minimum(t * 400e5, 60e5)
     result = braking.run(braking.BrakingModel(params),
                          braking.Manoeuvre(18 / 3.6, braking.PressureSeries(t, pressure),
-                                           sample_rate=500.0, rtol=1e-7, atol=1e-9))
+                                           sample_rate=500.0, rtol=1e-7, atol=1e-9,
+                                           free_roll=0.002))
     at = result.signals["time"].to_numpy()
     rng = np.random.default_rng(5)
     speed = np.interp(t, at, result.signals["vehicle_speed"]) * 3.6 + rng.normal(0, 0.1, t.size)

@@ -74,8 +74,6 @@ _RELAXED = ("L0_arm", "L0_leg")  # and rest_*: the springs' rest, from the postu
 EFFECT_STEP = 0.1
 #: ... or when its estimate correlates above this with another's.
 MAX_CORRELATION = 0.95
-#: Free roll before the braking starts [s] (rounded to whole samples).
-FREE_ROLL = 0.2
 #: Relative step of the finite-difference Jacobian, in the scaled parameters:
 #: far above the integrator's noise at the calibration's tolerance.
 DIFF_STEP = 1e-5
@@ -491,7 +489,11 @@ class _Problem:
         dt = float(np.median(np.diff(measurement.time)))
         self.sample_rate = 1.0 / dt
         # the run's samples fall on the measurement's (uniform) times
-        self.free_roll = max(round(FREE_ROLL / dt), 1) * dt
+        # one sample of steady rolling before the braking: ``speed`` is then
+        # the speed at the start of braking, as measured (a longer free roll
+        # loses to rolling resistance, ~0.17 % in 0.2 s, which biased mu_pad
+        # by ~0.4 % in a fit with the speed given)
+        self.free_roll = dt
         self.measured = {n: self.filtered(v) for n, v in measurement.signals.items()}
         self.noise_gain = self._noise_gain()
         self.simulations = 0

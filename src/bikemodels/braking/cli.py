@@ -65,7 +65,8 @@ def add_parser(subparsers):
     parser = subparsers.add_parser("brake", help=__doc__.splitlines()[0], description=__doc__,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--speed", required=True, type=float, metavar="KMH",
-                        help="speed at the start of braking [km/h]")
+                        help="target speed [km/h], at the start of the 0.2 s free roll "
+                             "before braking")
     parser.add_argument("--pressure", required=True, metavar="FILE|trapezoid:RATE,LEVEL,HOLD[,RELEASE]",
                         help="front brake pressure input")
     parser.add_argument("--grip", required=True, choices=list(GRIP_SURFACES), help=GRIP_HELP)

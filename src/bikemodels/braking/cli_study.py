@@ -79,7 +79,7 @@ def add_parser(subparsers):
     parser.add_argument("--grips", required=True, metavar="all|NAME,...",
                         help="road grips: good, normal, bad, worst, or all")
     parser.add_argument("--speeds", required=True, metavar="KMH,...",
-                        help="speeds at the start of braking [km/h]")
+                        help="target speeds [km/h], as for 'bikemodels brake --speed'")
     parser.add_argument("--pressure", required=True, metavar="SPEC[;SPEC...]",
                         help="front brake pressure inputs: FILE or "
                              "trapezoid:RATE,LEVEL,HOLD[,RELEASE], a field may be LO..HI/N")

@@ -64,7 +64,12 @@ class Manoeuvre:
     Parameters
     ----------
     speed : float
-        Speed at the start of braking [m/s], in (0, MAX_SPEED].
+        Target speed [m/s], in (0, MAX_SPEED]: the steady rolling the free
+        roll starts from, as in the paper's manoeuvre. The free roll loses a
+        little of it to rolling resistance before the braking starts (0.17 %
+        in the default 0.2 s at 25 km/h): the speed at the start of braking is
+        the signals' ``vehicle_speed`` at time 0 (``free_roll`` near 0 for a
+        run that brakes from ``speed`` itself).
     pressure : ~bikemodels.braking.inputs.PressureSeries
         The brake pressure input; its time 0 is the start of braking.
     free_roll : float, optional
@@ -95,7 +100,7 @@ class Manoeuvre:
         ``sample_rate`` when the run would give more than MAX_OUTPUT_ROWS
         samples.
     """
-    speed: float  # m/s at the start of braking
+    speed: float  # m/s at the start of the free roll
     pressure: PressureSeries
     free_roll: float = 0.2  # s
     accelerate: bool = False

@@ -274,7 +274,7 @@ def resolve_grips(spec) -> list[str]:
 
 
 def resolve_speeds(speeds) -> list[float]:
-    """The speeds of a study at the start of braking.
+    """The target speeds of a study (``bikemodels brake --speed``'s).
 
     Parameters
     ----------
@@ -443,7 +443,7 @@ def study(riders="all", grips="all", speeds=(20.0,), pressures="trapezoid:700,10
     grips : str or sequence of str, optional
         ``"all"`` or names (:func:`resolve_grips`).
     speeds : str or sequence of float, optional
-        Speeds at the start of braking [km/h].
+        Target speeds [km/h], as ``bikemodels brake --speed``.
     pressures : str, PressureSeries or sequence, optional
         See :func:`pressure_specs`.
     frames : None, str or sequence, optional
