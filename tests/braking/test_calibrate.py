@@ -37,10 +37,15 @@ def truth(shipped):
     return series, {name: np.interp(t, at, result.signals[name].to_numpy()) for name in NOISE}
 
 
-def test_noise_free_run_recovers_the_parameters_to_1e_6(shipped, truth):
+@pytest.fixture(scope="module")
+def noise_free_fit(shipped, truth):
     series, signals = truth
-    cal = braking.calibrate(shipped, Measurement(series.time, series, signals),
-                            ["mu_pad", "c_fork"], speed=SPEED)
+    return braking.calibrate(shipped, Measurement(series.time, series, signals),
+                             ["mu_pad", "c_fork"], speed=SPEED)
+
+
+def test_noise_free_run_recovers_the_parameters_to_1e_6(noise_free_fit):
+    cal = noise_free_fit
     for name, value in TRUE.items():
         assert abs(cal.estimates[name] / value - 1) < 1e-6, (name, cal.estimates[name])
     assert cal.unidentifiable == {}
@@ -144,14 +149,11 @@ def test_parameters_entering_only_as_a_product_are_flagged_as_correlated(shipped
     assert abs(cal.correlation[0, 1]) > 0.95
 
 
-def test_the_given_speed_is_the_speed_at_the_start_of_braking(shipped, truth):
+def test_the_given_speed_is_the_speed_at_the_start_of_braking(noise_free_fit):
     """A measurement's time 0 is the start of braking and ``speed`` the speed
     there: the fitted run brakes from it (a free roll before the braking
     would lose ~0.2 % of it to rolling resistance and bias mu_pad)."""
-    series, signals = truth
-    cal = braking.calibrate(shipped, Measurement(series.time, series, signals),
-                            ["mu_pad"], speed=SPEED)
-    run = cal.result.signals
+    run = noise_free_fit.result.signals
     at_braking = float(np.interp(0.0, run["time"], run["vehicle_speed"]))
     # one sample (2 ms) of rolling before the braking: 2e-5; a 0.2 s free roll 1.7e-3
     assert at_braking == pytest.approx(SPEED, rel=1e-4)
