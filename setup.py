@@ -7,6 +7,7 @@ comma-separated list of extension short names) restricts the build during
 development, e.g. ``BIKEMODELS_ONLY=eigen python setup.py build_ext --inplace``;
 ``BIKEMODELS_MARCH_NATIVE=1`` adds ``-march=native``.
 """
+import copy
 import importlib.util
 import json
 import os
@@ -47,7 +48,14 @@ class ParallelBuildExt(build_ext):
     def build_extension(self, ext):
         if isinstance(ext, FmuBinary):
             return self.build_fmu_binary(ext)
-        return super().build_extension(ext)
+        # Each extension compiles in its own temp folder: the models share C
+        # sources (bm_constrained.c, ...) compiled with their own sizes
+        # (BM_N, BM_M), and in one folder two models built side by side wrote
+        # the same object file, one linking the other's (a workspace of the
+        # wrong size: MemoryError at NativeModel()).
+        own = copy.copy(self)
+        own.build_temp = os.path.join(self.build_temp, ext.name)
+        return build_ext.build_extension(own, ext)
 
     def copy_extensions_to_source(self):
         if any(isinstance(ext, FmuBinary) for ext in self.extensions):
