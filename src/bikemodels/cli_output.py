@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 
 from .errors import BikemodelsError
 
@@ -41,3 +42,28 @@ def write_result(text: str, made=()) -> None:
             except OSError:
                 pass
         raise BikemodelsError(f"cannot write the output: {exc.strerror or exc}") from None
+
+
+def progress_printer(stream, command: str):
+    """A ``progress(done, total)`` callback that reports chunks on ``stream``.
+
+    Parameters
+    ----------
+    stream : file-like
+        Where to write (stderr); a terminal gets one line rewritten in place.
+    command : str
+        The command's name, starting each line (``sweep``, ``brake-study``).
+
+    Returns
+    -------
+    callable
+        ``report(done, total)``, writing ``COMMAND: done/total chunks, t s``.
+    """
+    start = time.perf_counter()
+
+    def report(done, total):
+        tty = getattr(stream, "isatty", lambda: False)()
+        line = f"{command}: {done}/{total} chunks, {time.perf_counter() - start:.1f} s"
+        stream.write(("\r" + line + ("\n" if done == total else "")) if tty else line + "\n")
+        stream.flush()
+    return report

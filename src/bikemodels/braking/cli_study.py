@@ -40,11 +40,10 @@ import json
 import os
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 # Light modules only: the study (pandas, the model) is imported by run_cli.
-from ..cli_output import write_result
+from ..cli_output import progress_printer, write_result
 from ..errors import BikemodelsError
 
 FORMATS = ("table", "csv", "json", "parquet")
@@ -122,7 +121,7 @@ def run_cli(args) -> int:
     if args.plot is not None:
         from .study_plot import check_plot_inputs
         check_plot_inputs(args.plot, pressure_specs(args.pressure))
-    progress = None if args.quiet else _progress_printer(sys.stderr)
+    progress = None if args.quiet else progress_printer(sys.stderr, "brake-study")
     res = study(args.riders, args.grips, args.speeds, args.pressure, frames=args.frames,
                 road=args.road, workers=args.workers, scheduler=args.scheduler,
                 progress=progress)
@@ -211,13 +210,3 @@ def _remove(paths):
         except OSError:
             pass
 
-
-def _progress_printer(stream):
-    start = time.perf_counter()
-
-    def report(done, total):
-        tty = getattr(stream, "isatty", lambda: False)()
-        line = f"brake-study: {done}/{total} chunks, {time.perf_counter() - start:.1f} s"
-        stream.write(("\r" + line + ("\n" if done == total else "")) if tty else line + "\n")
-        stream.flush()
-    return report

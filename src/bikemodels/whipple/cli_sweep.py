@@ -69,7 +69,8 @@ def run(args) -> int:
     from .parameters import WhippleParameters
     from .readers import load_parameters
     from .design_space import parse_axes
-    from .sweep import _progress_printer, sweep
+    from ..cli_output import progress_printer
+    from .sweep import sweep
     from .sweep_plot import check_plot_path, plot_sweep
     from ..cli_output import write_result
 
@@ -82,7 +83,7 @@ def run(args) -> int:
     axes = parse_axes(args.vary, params)
     if args.plot is not None:
         check_plot_path(args.plot, axes)
-    progress = None if args.quiet else _progress_printer(sys.stderr)
+    progress = None if args.quiet else progress_printer(sys.stderr, "sweep")
     res = sweep(axes, speeds, params, workers=args.workers, scheduler=args.scheduler,
                 progress=progress)
     text = json.dumps(res.to_dict()) + "\n" if args.format == "json" \

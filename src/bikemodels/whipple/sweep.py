@@ -152,16 +152,6 @@ def evaluate_chunk(base_values: dict, names: list, points: np.ndarray, speeds: n
     return out
 
 
-def _progress_printer(stream):
-    start = time.perf_counter()
-
-    def report(done, total):
-        tty = getattr(stream, "isatty", lambda: False)()
-        line = f"sweep: {done}/{total} chunks, {time.perf_counter() - start:.1f} s"
-        stream.write(("\r" + line + ("\n" if done == total else "")) if tty else line + "\n")
-        stream.flush()
-    return report
-
 
 def sweep(vary, speeds=None, parameters: WhippleParameters | None = None, *,
           workers: int | None = None, scheduler: str | None = None, chunk: int = CHUNK,
